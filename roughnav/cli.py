@@ -1,0 +1,147 @@
+"""The ``roughnav`` command: list, reproduce, and check the book's notebooks.
+
+Bad parameters are reported in one line naming the parameter and the allowed values, with exit
+code 2, before any work starts and before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from roughnav.config import PROFILES, ParameterError
+
+
+def _seeds(text: str) -> list[int]:
+    try:
+        seeds = [int(s) for s in text.replace(" ", "").split(",") if s != ""]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--seeds: expected comma-separated integers such as 0,1,2, got {text!r}"
+        ) from None
+    if not seeds:
+        raise argparse.ArgumentTypeError("--seeds: expected at least one seed")
+    return seeds
+
+
+def _override(text: str) -> tuple[str, Any]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"-p: expected name=value, got {text!r}")
+    name, value = text.split("=", 1)
+    return name.strip(), yaml.safe_load(value)
+
+
+def _papers(text: str) -> list[str]:
+    return [p for p in text.replace(",", " ").split() if p]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="roughnav", description="A reproducible workbook of deep-RL navigation papers."
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    sub.add_parser("list", help="the papers, their notebooks, profiles and results")
+
+    rep = sub.add_parser("reproduce", help="execute notebooks headlessly with papermill")
+    rep.add_argument(
+        "--papers", type=_papers, default=None, help="paper ids (comma or space separated)"
+    )
+    rep.add_argument("--profile", default="quick", help=f"one of {', '.join(PROFILES)}")
+    rep.add_argument("--seeds", type=_seeds, default=None, help="seed list such as 0,1,2")
+    rep.add_argument(
+        "-p",
+        "--param",
+        type=_override,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a config field (validated against the paper's config)",
+    )
+    rep.add_argument("--force", action="store_true", help="re-run even if up to date")
+    rep.add_argument("--results-dir", type=Path, default=None, help="default: results/")
+    rep.add_argument("--no-progress", action="store_true", help="no per-cell progress bar")
+
+    sub.add_parser("check-notebooks", help="fail if a notebook and its .py pair disagree")
+    sub.add_parser("sync-notebooks", help="regenerate stripped .ipynb files from their .py pairs")
+    return parser
+
+
+def cmd_list() -> int:
+    from tabulate import tabulate
+
+    from roughnav import papers, runner
+
+    rows = []
+    for paper in papers.REGISTRY.values():
+        states = []
+        for profile in PROFILES:
+            job = runner.plan([paper.paper_id], profile)[0]
+            states.append(f"{profile}: {runner.folder_status(job)}")
+        rows.append(
+            {
+                "paper": paper.paper_id,
+                "title": paper.title,
+                "notebook": f"notebooks/{paper.notebook.name}",
+                "results": ", ".join(states),
+            }
+        )
+    print(tabulate(rows, headers="keys"))
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from tabulate import tabulate
+
+    from roughnav import runner
+
+    overrides = dict(args.param)
+    kwargs = {"results_dir": args.results_dir} if args.results_dir else {}
+    jobs = runner.plan(args.papers, args.profile, args.seeds, overrides, **kwargs)
+    outcomes = runner.reproduce(
+        jobs, force=args.force, progress=not args.no_progress, command=sys.argv
+    )
+    print()
+    print(tabulate(runner.summary_rows(outcomes), headers="keys"))
+    return 1 if any(o.status == "failed" for o in outcomes) else 0
+
+
+def cmd_check_notebooks() -> int:
+    from roughnav import notebooks
+
+    problems = notebooks.check()
+    for p in problems:
+        print(p, file=sys.stderr)
+    return 1 if problems else 0
+
+
+def cmd_sync_notebooks() -> int:
+    from roughnav import notebooks
+
+    for path in notebooks.sync():
+        print(f"wrote {path}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "list":
+            return cmd_list()
+        if args.command == "reproduce":
+            return cmd_reproduce(args)
+        if args.command == "check-notebooks":
+            return cmd_check_notebooks()
+        if args.command == "sync-notebooks":
+            return cmd_sync_notebooks()
+    except ParameterError as exc:
+        print(f"roughnav: error: {exc}", file=sys.stderr)
+        return 2
+    parser.error(f"unknown command {args.command!r}")
+    return 2

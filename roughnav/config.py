@@ -1,0 +1,200 @@
+"""Typed, frozen experiment configs with profiles.
+
+Every paper has one frozen dataclass deriving from :class:`PaperConfig`. Each field is declared
+with :func:`param`, which records a one-line description and the field's source in the paper
+(or ``"unstated; our choice because ..."``). Fields marked ``budget=True`` are the only ones a
+profile may change: a profile (``smoke``, ``quick``, ``paper``) scales budgets, never the task.
+
+The defaults of a config are the paper's own setup, i.e. the ``paper`` profile. Profiles are
+mappings of budget-field overrides, and user overrides (papermill parameters, ``-p name=value``)
+are applied on top and validated here, before any work starts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from collections.abc import Mapping
+from typing import Any, ClassVar, Self
+
+PROFILES: tuple[str, ...] = ("smoke", "quick", "paper")
+"""The profiles every paper offers, cheapest first."""
+
+
+class ParameterError(ValueError):
+    """A bad parameter: the message names the parameter and the allowed values."""
+
+    def __init__(self, parameter: str, message: str) -> None:
+        self.parameter = parameter
+        super().__init__(f"{parameter}: {message}")
+
+
+def param(
+    default: Any,
+    help: str,
+    source: str,
+    *,
+    budget: bool = False,
+    choices: tuple[Any, ...] | None = None,
+) -> Any:
+    """Declare a config field with its description and its source in the paper.
+
+    Args:
+        default: the paper's value (the ``paper`` profile).
+        help: one line saying what the field controls.
+        source: where the value comes from ("Table 2", "Sec. III-B", or
+            "unstated; our choice because ...").
+        budget: whether profiles may change it (steps, episodes, seeds, evaluation size).
+        choices: the allowed values, if the field is categorical.
+    """
+    metadata = {"help": help, "source": source, "budget": budget, "choices": choices}
+    if isinstance(default, list | dict | set):
+        raise TypeError("use tuples or frozen values for config defaults")
+    return dataclasses.field(default=default, metadata=metadata)
+
+
+def _coerce(name: str, annotation: Any, value: Any) -> Any:
+    """Convert ``value`` to the field's annotated type, or raise :class:`ParameterError`."""
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        options = typing.get_args(annotation)
+        if value is None and type(None) in options:
+            return None
+        errors = []
+        for option in options:
+            if option is type(None):
+                continue
+            try:
+                return _coerce(name, option, value)
+            except ParameterError as exc:
+                errors.append(str(exc))
+        raise ParameterError(name, f"{value!r} does not fit {annotation}")
+    if origin is tuple:
+        if isinstance(value, str | bytes) or not isinstance(value, tuple | list):
+            value = (value,)
+        args = typing.get_args(annotation)
+        item_type = args[0] if args else Any
+        return tuple(_coerce(name, item_type, v) for v in value)
+    if annotation is Any:
+        return value
+    if annotation is bool:
+        if isinstance(value, bool):
+            return value
+        raise ParameterError(name, f"expected true or false, got {value!r}")
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterError(name, f"expected an integer, got {value!r}")
+        if int(value) != value:
+            raise ParameterError(name, f"expected an integer, got {value!r}")
+        return int(value)
+    if annotation is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterError(name, f"expected a number, got {value!r}")
+        return float(value)
+    if annotation is str:
+        if not isinstance(value, str):
+            raise ParameterError(name, f"expected a string, got {value!r}")
+        return value
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class PaperConfig:
+    """Base of every paper's config: the seeds, plus validation and profile resolution.
+
+    Subclasses add their fields with :func:`param` and set ``PROFILES`` to a mapping from
+    profile name to budget-field overrides (``paper`` is usually empty: the defaults are the
+    paper's).
+    """
+
+    seeds: tuple[int, ...] = param(
+        (0, 1, 2, 3, 4),
+        "independent training seeds; every table aggregates over them",
+        "unstated in most papers; five seeds as rliable recommends as a minimum",
+        budget=True,
+    )
+
+    PROFILES: ClassVar[Mapping[str, Mapping[str, Any]]] = {"smoke": {}, "quick": {}, "paper": {}}
+    HEADLINE: ClassVar[str] = ""
+    """Name of the metric shown in ``roughnav reproduce``'s summary table."""
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def budget_fields(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls) if f.metadata.get("budget"))
+
+    @classmethod
+    def describe(cls) -> list[dict[str, Any]]:
+        """One row per field: name, default, help, source, whether it is a budget."""
+        return [
+            {
+                "name": f.name,
+                "default": f.default,
+                "help": f.metadata.get("help", ""),
+                "source": f.metadata.get("source", ""),
+                "budget": bool(f.metadata.get("budget")),
+            }
+            for f in dataclasses.fields(cls)
+        ]
+
+    @classmethod
+    def for_profile(
+        cls,
+        profile: str,
+        seeds: tuple[int, ...] | list[int] | None = None,
+        overrides: Mapping[str, Any] | None = None,
+    ) -> Self:
+        """The config of ``profile`` with ``seeds`` and ``overrides`` applied and validated."""
+        if profile not in PROFILES:
+            raise ParameterError(
+                "profile", f"unknown profile {profile!r}; allowed: {_list(PROFILES)}"
+            )
+        values: dict[str, Any] = dict(cls.PROFILES.get(profile, {}))
+        for name, value in (overrides or {}).items():
+            if name not in cls.field_names():
+                raise ParameterError(
+                    name, f"unknown parameter; allowed: {_list(cls.field_names())}"
+                )
+            values[name] = value
+        if seeds is not None:
+            values["seeds"] = seeds
+        hints = typing.get_type_hints(cls)
+        coerced = {name: _coerce(name, hints[name], value) for name, value in values.items()}
+        return cls(**coerced)
+
+    def validate(self) -> None:
+        """Fail fast on a bad value, naming the parameter and the allowed values."""
+        hints = typing.get_type_hints(type(self))
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            object.__setattr__(self, f.name, _coerce(f.name, hints[f.name], value))
+            value = getattr(self, f.name)
+            choices = f.metadata.get("choices")
+            if choices is not None and value not in choices:
+                raise ParameterError(f.name, f"{value!r} not allowed; allowed: {_list(choices)}")
+            if f.metadata.get("budget") and isinstance(value, int | float):
+                if isinstance(value, bool) or value <= 0:
+                    raise ParameterError(f.name, f"must be a positive number, got {value!r}")
+        if not self.seeds:
+            raise ParameterError("seeds", "at least one seed is required")
+        if any(s < 0 for s in self.seeds):
+            raise ParameterError("seeds", f"seeds must be non-negative integers, got {self.seeds}")
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ParameterError("seeds", f"seeds must be distinct, got {self.seeds}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able values of every field."""
+        return {
+            k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()
+        }
+
+
+def _list(values: tuple[Any, ...] | list[Any]) -> str:
+    return ", ".join(str(v) for v in values)

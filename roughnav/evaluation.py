@@ -1,0 +1,123 @@
+"""Aggregates across seeds with confidence intervals: IQM and means, stratified bootstrap.
+
+This wraps rliable (Agarwal et al., NeurIPS 2021, "Deep RL at the Edge of the Statistical
+Precipice"): scores are arranged as ``(n_runs, n_tasks)`` and resampled over runs within each
+task, and the confidence interval is the percentile interval of the bootstrap distribution.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+Metric = Literal["iqm", "mean", "median"]
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A point estimate with its confidence interval."""
+
+    value: float
+    low: float
+    high: float
+    n_runs: int
+
+    def as_tuple(self) -> tuple[float, float, float]:
+        return (self.value, self.low, self.high)
+
+    def __str__(self) -> str:
+        return f"{self.value:.3g} [{self.low:.3g}, {self.high:.3g}]"
+
+
+def interval_estimate(
+    scores: np.ndarray | list[float],
+    metric: Metric = "iqm",
+    reps: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> Estimate:
+    """Aggregate ``scores`` (one per run, or ``(n_runs, n_tasks)``) with a bootstrap CI.
+
+    With a single run the interval collapses to the point: there is nothing to resample, and
+    the table says so by showing n_runs = 1.
+    """
+    from rliable import library as rly
+    from rliable import metrics
+
+    funcs = {
+        "iqm": metrics.aggregate_iqm,
+        "mean": metrics.aggregate_mean,
+        "median": metrics.aggregate_median,
+    }
+    if metric not in funcs:
+        raise ValueError(f"metric: unknown {metric!r}; allowed: {', '.join(funcs)}")
+    arr = np.asarray(scores, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != 2 or arr.shape[0] == 0:
+        raise ValueError(f"scores: expected shape (n_runs,) or (n_runs, n_tasks), got {arr.shape}")
+
+    def func(x: np.ndarray) -> np.ndarray:
+        return np.array([funcs[metric](x)])
+
+    point = float(func(arr)[0])
+    if arr.shape[0] == 1:
+        return Estimate(point, point, point, 1)
+    with warnings.catch_warnings():  # arch deprecates random_state; rliable still passes it
+        warnings.simplefilter("ignore", FutureWarning)
+        _, intervals = rly.get_interval_estimates(
+            {"s": arr},
+            func,
+            reps=reps,
+            confidence_interval_size=confidence,
+            random_state=np.random.RandomState(seed),
+        )
+    low, high = intervals["s"][:, 0]
+    return Estimate(point, float(low), float(high), arr.shape[0])
+
+
+def verdict(reported: float, ours: Estimate, tolerance: float) -> str:
+    """``reproduced``, ``partly`` or ``not reproduced``, computed from the numbers.
+
+    Reproduced when the paper's number lies inside our confidence interval or within
+    ``tolerance`` (relative) of our point estimate; partly when within twice that; otherwise
+    not reproduced.
+    """
+    if ours.low <= reported <= ours.high:
+        return "reproduced"
+    scale = max(abs(reported), 1e-12)
+    gap = abs(ours.value - reported) / scale
+    if gap <= tolerance:
+        return "reproduced"
+    if gap <= 2 * tolerance:
+        return "partly"
+    return "not reproduced"
+
+
+def paper_vs_ours(
+    rows: list[tuple[str, float, Estimate]], tolerance: float, source: str
+) -> pd.DataFrame:
+    """The paper's numbers beside ours with CIs and a computed verdict, one row per metric."""
+    import pandas as pd
+
+    return pd.DataFrame(
+        [
+            {
+                "metric": name,
+                "paper": reported,
+                "ours": ours.value,
+                "ci_low": ours.low,
+                "ci_high": ours.high,
+                "n_seeds": ours.n_runs,
+                "verdict": verdict(reported, ours, tolerance),
+                "paper source": source,
+            }
+            for name, reported, ours in rows
+        ]
+    )

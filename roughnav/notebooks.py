@@ -1,0 +1,74 @@
+"""Notebook conventions: stored without outputs, paired with a jupytext ``py:percent`` file.
+
+The ``.py`` file is what reviewers read and edit; ``sync`` regenerates the ``.ipynb`` from it,
+and ``check`` fails when the two disagree or when a stored notebook carries outputs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import jupytext
+import nbformat
+
+from roughnav.paths import NOTEBOOKS_DIR
+
+PAIR_FORMATS = "ipynb,py:percent"
+
+
+def _cells(nb: nbformat.NotebookNode) -> list[tuple[str, str, tuple[str, ...]]]:
+    return [
+        (c.cell_type, c.source.strip(), tuple(sorted(c.get("metadata", {}).get("tags", []))))
+        for c in nb.cells
+    ]
+
+
+def check_notebook(ipynb: Path) -> list[str]:
+    """Problems with one stored notebook: a missing or disagreeing pair, stored outputs."""
+    problems = []
+    pair = ipynb.with_suffix(".py")
+    nb = nbformat.read(ipynb, as_version=4)
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type == "code" and (cell.get("outputs") or cell.get("execution_count")):
+            problems.append(f"{ipynb.name}: cell {i} carries outputs; run `make sync`")
+            break
+    if not pair.exists():
+        problems.append(f"{ipynb.name}: no paired {pair.name} (jupytext py:percent)")
+        return problems
+    if _cells(jupytext.read(pair)) != _cells(nb):
+        problems.append(f"{ipynb.name} and {pair.name} disagree; run `make sync`")
+    return problems
+
+
+def check(folder: Path = NOTEBOOKS_DIR) -> list[str]:
+    """Problems with every notebook in ``folder``, including ``.py`` files with no notebook."""
+    problems = []
+    for ipynb in sorted(folder.glob("*.ipynb")):
+        problems.extend(check_notebook(ipynb))
+    for py in sorted(folder.glob("*.py")):
+        if not py.with_suffix(".ipynb").exists():
+            problems.append(f"{py.name}: no paired {py.with_suffix('.ipynb').name}")
+    return problems
+
+
+def sync(folder: Path = NOTEBOOKS_DIR) -> list[Path]:
+    """Regenerate each stripped ``.ipynb`` from its ``.py`` pair; returns the notebooks written."""
+    written = []
+    for py in sorted(folder.glob("*.py")):
+        nb = jupytext.read(py)
+        nb.metadata["jupytext"] = {"formats": PAIR_FORMATS}
+        nb.metadata["kernelspec"] = {
+            "display_name": "Python 3 (ipykernel)",
+            "language": "python",
+            "name": "python3",
+        }
+        for cell in nb.cells:
+            if cell.cell_type == "code":
+                cell.outputs = []
+                cell.execution_count = None
+        target = py.with_suffix(".ipynb")
+        text = nbformat.writes(nb, version=4)
+        if not target.exists() or target.read_text() != text:
+            target.write_text(text)
+            written.append(target)
+    return written

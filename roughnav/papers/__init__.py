@@ -1,0 +1,78 @@
+"""The registry of the workbook's notebooks: one entry per source paper.
+
+Importing this module is cheap (no torch, no pybullet), so the command line can validate
+parameters in well under a second before any work starts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from roughnav.config import PROFILES, PaperConfig, ParameterError
+from roughnav.papers.example_rollout import ExampleRolloutConfig
+from roughnav.paths import NOTEBOOKS_DIR, PAPER_FACTS_DIR
+
+
+@dataclass(frozen=True)
+class Paper:
+    """One notebook of the book: its id, config class, and where its files live."""
+
+    paper_id: str
+    title: str
+    config: type[PaperConfig]
+
+    @property
+    def notebook(self) -> Path:
+        return NOTEBOOKS_DIR / f"{self.paper_id}.ipynb"
+
+    @property
+    def pair(self) -> Path:
+        return NOTEBOOKS_DIR / f"{self.paper_id}.py"
+
+    @property
+    def facts_file(self) -> Path:
+        return PAPER_FACTS_DIR / f"{self.paper_id}.yaml"
+
+    def facts(self) -> dict[str, Any]:
+        """The paper's citation, setup and reported numbers from ``papers/<paper_id>.yaml``."""
+        with self.facts_file.open() as fh:
+            return yaml.safe_load(fh)
+
+
+REGISTRY: Mapping[str, Paper] = {
+    p.paper_id: p
+    for p in (
+        Paper(
+            "example_rollout",
+            "Runner example: a random policy on a gymnasium toy env",
+            ExampleRolloutConfig,
+        ),
+    )
+}
+
+
+def get(paper_id: str) -> Paper:
+    """The registered paper ``paper_id``, or a :class:`ParameterError` listing the ids."""
+    try:
+        return REGISTRY[paper_id]
+    except KeyError:
+        allowed = ", ".join(REGISTRY)
+        raise ParameterError("papers", f"unknown paper {paper_id!r}; allowed: {allowed}") from None
+
+
+def resolve(
+    paper_id: str,
+    profile: str = "quick",
+    seeds: list[int] | tuple[int, ...] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> PaperConfig:
+    """The validated config of ``paper_id`` at ``profile``; what every notebook calls first."""
+    return get(paper_id).config.for_profile(profile, seeds=seeds, overrides=overrides)
+
+
+__all__ = ["PROFILES", "REGISTRY", "Paper", "get", "resolve"]

@@ -1,0 +1,57 @@
+"""What a notebook writes into its results folder: tables, metrics, the headline number."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from roughnav.records import write_json_atomic
+
+METRICS_FILE = "metrics.json"
+
+
+def out_path(out_dir: str | Path, name: str) -> Path:
+    """``out_dir/name``, creating the folder."""
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / name
+
+
+def save_table(table: pd.DataFrame, out_dir: str | Path, name: str, floatfmt: str = ".3g") -> Path:
+    """Write ``table`` as ``<name>.csv`` and ``<name>.md``; returns the CSV path."""
+    csv = out_path(out_dir, f"{name}.csv")
+    table.to_csv(csv, index=False)
+    out_path(out_dir, f"{name}.md").write_text(
+        table.to_markdown(index=False, floatfmt=floatfmt) + "\n"
+    )
+    return csv
+
+
+def write_metrics(
+    out_dir: str | Path,
+    metrics: Mapping[str, Any],
+    headline: str,
+    ci: tuple[float, float] | None = None,
+) -> dict[str, Any]:
+    """Write ``metrics.json``; ``headline`` names the metric the runner's summary shows."""
+    if headline not in metrics:
+        raise KeyError(f"headline metric {headline!r} is not among {sorted(metrics)}")
+    data = {
+        "headline": {
+            "name": headline,
+            "value": metrics[headline],
+            "ci": list(ci) if ci is not None else None,
+        },
+        "metrics": dict(metrics),
+    }
+    write_json_atomic(out_path(out_dir, METRICS_FILE), data)
+    return data
+
+
+def read_metrics(out_dir: str | Path) -> dict[str, Any]:
+    """The ``metrics.json`` of a results folder."""
+    return json.loads((Path(out_dir) / METRICS_FILE).read_text())

@@ -1,0 +1,277 @@
+"""Execute the book's notebooks headlessly with papermill, atomically and skipping what is done.
+
+Each (paper, profile) pair owns ``results/<paper_id>/<profile>/``. A run executes the notebook
+into a hidden temporary sibling folder, writes ``run.json`` last, and only then renames the
+folder into place, so an interrupted run never leaves a folder that looks complete. A folder is
+*complete* when its ``run.json`` says so and its inputs fingerprint matches the current inputs;
+``reproduce`` skips complete folders unless forced.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from roughnav import papers
+from roughnav.config import PROFILES, PaperConfig, ParameterError
+from roughnav.paths import LOCK_FILE, RESULTS_DIR
+from roughnav.records import (
+    RUN_RECORD,
+    build_record,
+    inputs_fingerprint,
+    now,
+    read_record,
+    source_files,
+    write_json_atomic,
+)
+from roughnav.results import METRICS_FILE
+
+KERNEL_NAME = "python3"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One notebook to execute at one profile, with its resolved and validated parameters."""
+
+    paper: papers.Paper
+    profile: str
+    config: PaperConfig
+    seeds: tuple[int, ...] | None
+    overrides: Mapping[str, Any]
+    results_dir: Path
+
+    @property
+    def out_dir(self) -> Path:
+        return self.results_dir / self.paper.paper_id / self.profile
+
+    @property
+    def notebook_parameters(self) -> dict[str, Any]:
+        """What papermill injects into the notebook's ``parameters`` cell."""
+        return {
+            "profile": self.profile,
+            "seeds": list(self.seeds) if self.seeds is not None else None,
+            "overrides": dict(self.overrides),
+        }
+
+    def fingerprint(self) -> str:
+        files = [
+            self.paper.notebook,
+            self.paper.pair,
+            self.paper.facts_file,
+            LOCK_FILE,
+            *source_files(),
+        ]
+        return inputs_fingerprint(files, {"profile": self.profile, **self.config.to_dict()})
+
+
+@dataclass
+class Outcome:
+    """What happened to one job, for the summary table."""
+
+    job: Job
+    status: str  # "done" | "skipped" | "failed"
+    wall_seconds: float = 0.0
+    headline: Mapping[str, Any] | None = None
+    error: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def plan(
+    paper_ids: Sequence[str] | None,
+    profile: str,
+    seeds: Sequence[int] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    results_dir: Path = RESULTS_DIR,
+) -> list[Job]:
+    """Resolve and validate every job before any work; raises ParameterError on bad input."""
+    if profile not in PROFILES:
+        raise ParameterError(
+            "profile", f"unknown profile {profile!r}; allowed: {', '.join(PROFILES)}"
+        )
+    ids = list(paper_ids) if paper_ids else list(papers.REGISTRY)
+    jobs = []
+    for paper_id in ids:
+        paper = papers.get(paper_id)
+        seed_tuple = tuple(seeds) if seeds is not None else None
+        config = paper.config.for_profile(profile, seeds=seed_tuple, overrides=overrides)
+        jobs.append(Job(paper, profile, config, seed_tuple, dict(overrides or {}), results_dir))
+    return jobs
+
+
+def folder_status(job: Job) -> str:
+    """``complete``, ``stale`` (made from other inputs or unfinished) or ``missing``."""
+    record = read_record(job.out_dir)
+    if record is None:
+        return "missing" if not job.out_dir.exists() else "stale"
+    if record.get("status") != "complete" or record.get("inputs_sha256") != job.fingerprint():
+        return "stale"
+    return "complete"
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def clean_leftovers(job: Job) -> list[Path]:
+    """Remove temporary folders that interrupted runs of this job left behind."""
+    removed = []
+    parent = job.out_dir.parent
+    if not parent.exists():
+        return removed
+    for pattern in (f".{job.profile}.tmp-*", f".{job.profile}.old-*"):
+        for folder in parent.glob(pattern):
+            pid_text = folder.name.rsplit("-", 1)[-1]
+            if pid_text.isdigit() and _pid_alive(int(pid_text)) and int(pid_text) != os.getpid():
+                continue
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return removed
+
+
+def _papermill_execute(job: Job, out_dir: Path, progress: bool) -> None:
+    import papermill
+
+    parameters = {**job.notebook_parameters, "out_dir": str(out_dir)}
+    papermill.execute_notebook(
+        str(job.paper.notebook),
+        str(out_dir / f"{job.paper.paper_id}.ipynb"),
+        parameters=parameters,
+        kernel_name=KERNEL_NAME,
+        progress_bar=progress,
+        cwd=str(job.paper.notebook.parent),
+    )
+
+
+Executor = Callable[[Job, Path, bool], None]
+
+
+def execute(
+    job: Job,
+    *,
+    progress: bool = True,
+    command: list[str] | None = None,
+    executor: Executor = _papermill_execute,
+) -> Outcome:
+    """Execute one job into a temporary folder and rename it into place on success."""
+    clean_leftovers(job)
+    job.out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = job.out_dir.parent / f".{job.profile}.tmp-{os.getpid()}"
+    failed = job.out_dir.parent / f".{job.profile}.failed"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    fingerprint = job.fingerprint()
+    started, t0 = now(), time.perf_counter()
+    try:
+        executor(job, tmp, progress)
+    except Exception as exc:  # the notebook failed: keep it for inspection, out of the way
+        shutil.rmtree(failed, ignore_errors=True)
+        os.replace(tmp, failed)
+        return Outcome(
+            job, "failed", time.perf_counter() - t0, error=f"{type(exc).__name__}: {exc}"
+        )
+    except BaseException:  # interrupted: leave nothing that looks like a result
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    wall = time.perf_counter() - t0
+    headline = read_headline(tmp)
+    record = build_record(
+        paper_id=job.paper.paper_id,
+        profile=job.profile,
+        parameters=job.config.to_dict(),
+        inputs_sha256=fingerprint,
+        started=started,
+        finished=now(),
+        wall_seconds=wall,
+        status="complete",
+        headline=headline,
+        command=command or sys.argv,
+    )
+    write_json_atomic(tmp / RUN_RECORD, record)
+    _swap_into_place(tmp, job.out_dir)
+    shutil.rmtree(failed, ignore_errors=True)
+    return Outcome(job, "done", wall, headline)
+
+
+def _swap_into_place(tmp: Path, final: Path) -> None:
+    old = final.parent / f".{final.name}.old-{os.getpid()}"
+    if final.exists():
+        os.replace(final, old)
+    os.replace(tmp, final)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def read_headline(folder: Path) -> dict[str, Any] | None:
+    """The headline metric a notebook wrote into ``metrics.json``, if any."""
+    try:
+        return json.loads((folder / METRICS_FILE).read_text()).get("headline")
+    except (OSError, ValueError):
+        return None
+
+
+def reproduce(
+    jobs: Sequence[Job],
+    *,
+    force: bool = False,
+    progress: bool = True,
+    command: list[str] | None = None,
+    executor: Executor = _papermill_execute,
+    echo: Callable[[str], None] = print,
+) -> list[Outcome]:
+    """Run every job that is not complete (or all with ``force``); the others still run on
+    failure."""
+    outcomes = []
+    for i, job in enumerate(jobs, 1):
+        label = f"[{i}/{len(jobs)}] {job.paper.paper_id} ({job.profile})"
+        if not force and folder_status(job) == "complete":
+            record = read_record(job.out_dir) or {}
+            echo(f"{label}: up to date in {job.out_dir}, skipped")
+            outcomes.append(
+                Outcome(job, "skipped", record.get("wall_seconds", 0.0), record.get("headline"))
+            )
+            continue
+        echo(f"{label}: executing {job.paper.notebook.name} -> {job.out_dir}")
+        outcome = execute(job, progress=progress, command=command, executor=executor)
+        if outcome.status == "failed":
+            echo(f"{label}: FAILED after {outcome.wall_seconds:.1f} s: {outcome.error}")
+            echo(
+                f"    the partly executed notebook is in {job.out_dir.parent}/.{job.profile}.failed"
+            )
+        outcomes.append(outcome)
+    return outcomes
+
+
+def summary_rows(outcomes: Sequence[Outcome]) -> list[dict[str, Any]]:
+    """Rows of the end-of-run table: paper, profile, status, wall time, headline metric."""
+    rows = []
+    for o in outcomes:
+        headline = ""
+        if o.headline:
+            value = o.headline.get("value")
+            shown = f"{value:.3g}" if isinstance(value, int | float) else str(value)
+            headline = f"{o.headline.get('name', '')} = {shown}"
+            if o.headline.get("ci"):
+                lo, hi = o.headline["ci"]
+                headline += f" [{lo:.3g}, {hi:.3g}]"
+        rows.append(
+            {
+                "paper": o.job.paper.paper_id,
+                "profile": o.job.profile,
+                "status": o.status,
+                "wall time": f"{o.wall_seconds:.1f} s",
+                "headline": headline or "-",
+            }
+        )
+    return rows

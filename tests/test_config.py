@@ -1,0 +1,87 @@
+"""Config and profile validation: every paper's config, profiles touch budgets only."""
+
+import dataclasses
+
+import pytest
+
+from roughnav import papers
+from roughnav.config import PROFILES, ParameterError
+
+ALL = list(papers.REGISTRY.values())
+
+
+@pytest.mark.parametrize("paper", ALL, ids=lambda p: p.paper_id)
+def test_every_profile_resolves_and_only_changes_budgets(paper):
+    cls = paper.config
+    default = cls()
+    for profile in PROFILES:
+        cfg = cls.for_profile(profile)
+        for f in dataclasses.fields(cls):
+            if not f.metadata.get("budget"):
+                assert getattr(cfg, f.name) == getattr(default, f.name), (profile, f.name)
+        assert set(cls.PROFILES.get(profile, {})) <= set(cls.budget_fields())
+
+
+@pytest.mark.parametrize("paper", ALL, ids=lambda p: p.paper_id)
+def test_every_field_has_description_and_source(paper):
+    for row in paper.config.describe():
+        assert row["help"].strip(), row["name"]
+        assert row["source"].strip(), row["name"]
+
+
+@pytest.mark.parametrize("paper", ALL, ids=lambda p: p.paper_id)
+def test_facts_file_has_citation_and_sources(paper):
+    facts = paper.facts()
+    assert facts["paper_id"] == paper.paper_id
+    assert facts["citation"]
+    for name, entry in facts.get("reported", {}).items():
+        assert "value" in entry and entry.get("source"), name
+
+
+def test_unknown_profile_names_allowed_values():
+    with pytest.raises(ParameterError, match=r"profile: unknown profile 'nope'; allowed: smoke"):
+        papers.resolve("example_rollout", "nope")
+
+
+def test_unknown_paper_names_allowed_values():
+    with pytest.raises(ParameterError, match=r"papers: unknown paper 'nope'; allowed: .*example"):
+        papers.resolve("nope", "quick")
+
+
+def test_unknown_parameter_is_rejected():
+    with pytest.raises(ParameterError, match=r"^gama: unknown parameter; allowed: .*episodes"):
+        papers.resolve("example_rollout", "quick", overrides={"gama": 0.9})
+
+
+@pytest.mark.parametrize("bad", [0, -3])
+def test_non_positive_budget_is_rejected(bad):
+    with pytest.raises(ParameterError, match=r"^episodes: must be a positive number"):
+        papers.resolve("example_rollout", "smoke", overrides={"episodes": bad})
+
+
+def test_wrong_type_and_choices_are_rejected():
+    with pytest.raises(ParameterError, match=r"^episodes: expected an integer"):
+        papers.resolve("example_rollout", "smoke", overrides={"episodes": 2.5})
+    with pytest.raises(ParameterError, match=r"^env_id: .*allowed: CartPole-v1"):
+        papers.resolve("example_rollout", "smoke", overrides={"env_id": "Pong"})
+
+
+def test_seeds_are_validated_and_override_the_profile():
+    cfg = papers.resolve("example_rollout", "smoke", seeds=[3, 4])
+    assert cfg.seeds == (3, 4)
+    for bad, msg in (([], "at least one"), ([1, 1], "distinct"), ([-1], "non-negative")):
+        with pytest.raises(ParameterError, match=rf"^seeds: .*{msg}"):
+            papers.resolve("example_rollout", "smoke", seeds=bad)
+
+
+def test_profiles_scale_budgets():
+    smoke = papers.resolve("example_rollout", "smoke")
+    quick = papers.resolve("example_rollout", "quick")
+    paper = papers.resolve("example_rollout", "paper")
+    assert smoke.episodes < quick.episodes <= paper.episodes
+
+
+def test_configs_are_frozen():
+    cfg = papers.resolve("example_rollout", "smoke")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.episodes = 3

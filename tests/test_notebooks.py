@@ -1,0 +1,73 @@
+"""Notebook conventions, and every notebook executed at the smoke profile through papermill."""
+
+import json
+import shutil
+
+import nbformat
+import pytest
+
+from roughnav import notebooks, papers, runner
+from roughnav.paths import NOTEBOOKS_DIR
+
+
+def test_repository_notebooks_are_stripped_and_paired():
+    assert notebooks.check() == []
+
+
+def test_every_registered_paper_has_a_notebook_pair():
+    for paper in papers.REGISTRY.values():
+        assert paper.notebook.exists() and paper.pair.exists(), paper.paper_id
+
+
+@pytest.fixture
+def copy(tmp_path):
+    shutil.copy(NOTEBOOKS_DIR / "example_rollout.py", tmp_path)
+    shutil.copy(NOTEBOOKS_DIR / "example_rollout.ipynb", tmp_path)
+    return tmp_path
+
+
+def test_check_catches_stored_outputs(copy):
+    nb_path = copy / "example_rollout.ipynb"
+    nb = nbformat.read(nb_path, as_version=4)
+    code = next(c for c in nb.cells if c.cell_type == "code")
+    code.outputs = [nbformat.v4.new_output("stream", name="stdout", text="hi")]
+    nbformat.write(nb, nb_path)
+    assert any("carries outputs" in p for p in notebooks.check(copy))
+
+
+def test_check_catches_a_pair_that_disagrees(copy):
+    py = copy / "example_rollout.py"
+    py.write_text(py.read_text() + "\n# %%\nprint('edited only in the py file')\n")
+    assert any("disagree" in p for p in notebooks.check(copy))
+    notebooks.sync(copy)
+    assert notebooks.check(copy) == []
+
+
+def test_check_catches_a_missing_pair(copy):
+    (copy / "example_rollout.py").unlink()
+    assert any("no paired example_rollout.py" in p for p in notebooks.check(copy))
+
+
+def test_parameters_cell_is_tagged_and_documented():
+    for paper in papers.REGISTRY.values():
+        nb = nbformat.read(paper.notebook, as_version=4)
+        cells = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+        assert len(cells) == 1, paper.paper_id
+        lines = [ln for ln in cells[0].source.splitlines() if "=" in ln]
+        names = {ln.split("=")[0].strip() for ln in lines}
+        assert {"profile", "seeds", "overrides", "out_dir"} <= names
+        assert all("#" in ln for ln in lines), "every parameter carries a comment"
+
+
+@pytest.mark.parametrize("paper_id", list(papers.REGISTRY))
+def test_notebook_runs_at_smoke_profile(paper_id, tmp_path):
+    [job] = runner.plan([paper_id], "smoke", results_dir=tmp_path)
+    [outcome] = runner.reproduce([job], progress=False, echo=lambda s: None)
+    assert outcome.status == "done", outcome.error
+    assert outcome.wall_seconds < 90
+    record = json.loads((job.out_dir / "run.json").read_text())
+    assert record["status"] == "complete"
+    executed = nbformat.read(job.out_dir / f"{paper_id}.ipynb", as_version=4)
+    assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")
+    assert (job.out_dir / "metrics.json").exists()
+    assert list(job.out_dir.glob("*.png")) and list(job.out_dir.glob("*.md"))
