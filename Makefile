@@ -17,7 +17,7 @@ FORCE ?=
 PYTEST_ARGS ?=
 
 # pip's global config here lists extra local indexes; their "ignored location" notes are noise.
-QUIET_PIP := grep -v -e '^WARNING: Location' -e '^$$' || true
+QUIET_PIP := { grep -v -e '^WARNING: Location' -e '^$$' || true; }
 
 .PHONY: help venv reproduce test lab bench lock lint format sync clean
 

@@ -235,6 +235,8 @@ def reproduce(
     outcomes = []
     for i, job in enumerate(jobs, 1):
         label = f"[{i}/{len(jobs)}] {job.paper.paper_id} ({job.profile})"
+        for leftover in clean_leftovers(job):
+            echo(f"{label}: removed {leftover.name}, left by an interrupted run")
         if not force and folder_status(job) == "complete":
             record = read_record(job.out_dir) or {}
             echo(f"{label}: up to date in {job.out_dir}, skipped")

@@ -148,6 +148,15 @@ def test_killed_run_leftovers_are_cleaned_and_never_trusted(job):
     assert runner.folder_status(job) == "complete"
 
 
+def test_leftovers_are_cleaned_even_when_the_result_is_skipped(job):
+    runner.reproduce([job], executor=fake_executor([]), echo=lambda s: None)
+    leftover = job.out_dir.parent / ".smoke.tmp-999999999"
+    leftover.mkdir()
+    [outcome] = runner.reproduce([job], executor=fake_executor([]), echo=lambda s: None)
+    assert outcome.status == "skipped"
+    assert not leftover.exists()
+
+
 def test_summary_rows_show_headline_and_wall_time(job):
     outcomes = runner.reproduce([job], executor=fake_executor([]), echo=lambda s: None)
     [row] = runner.summary_rows(outcomes)
