@@ -67,6 +67,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--results-dir", type=Path, default=None, help="default: results/")
     rep.add_argument("--no-progress", action="store_true", help="no per-cell progress bar")
 
+    bench = sub.add_parser("bench", help="env steps/s against the floor of their primitives")
+    bench.add_argument("--steps", type=int, default=3000, help="steps timed per env (> 0)")
+    bench.add_argument("--envs", nargs="*", default=None, help="env ids (default: all)")
+
     sub.add_parser("check-notebooks", help="fail if a notebook and its .py pair disagree")
     sub.add_parser("sync-notebooks", help="regenerate stripped .ipynb files from their .py pairs")
     return parser
@@ -111,6 +115,20 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 1 if any(o.status == "failed" for o in outcomes) else 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    import roughnav
+    from roughnav import bench
+
+    if args.steps <= 0:
+        raise ParameterError("steps", f"must be a positive number, got {args.steps}")
+    for env_id in args.envs or []:
+        if env_id not in roughnav.ENV_IDS:
+            allowed = ", ".join(roughnav.ENV_IDS)
+            raise ParameterError("envs", f"unknown env {env_id!r}; allowed: {allowed}")
+    bench.run(steps=args.steps, env_ids=args.envs)
+    return 0
+
+
 def cmd_check_notebooks() -> int:
     from roughnav import notebooks
 
@@ -136,6 +154,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_list()
         if args.command == "reproduce":
             return cmd_reproduce(args)
+        if args.command == "bench":
+            return cmd_bench(args)
         if args.command == "check-notebooks":
             return cmd_check_notebooks()
         if args.command == "sync-notebooks":

@@ -109,9 +109,10 @@ class NavEnv(EzPickle, gym.Env):
             render_mode="human" if render_mode == "human" else None,
         )
         self.robot: Robot | None = None
-        self.goal = np.zeros(2)
+        self._goal = (0.0, 0.0)
+        self._command_map = ((-1.0, -1.0), (2.0, 2.0))
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self._command = np.zeros(2)
+        self._last_action = np.zeros(2, dtype=np.float32)
         self._distance = 0.0
         self._goals_reached = 0
         self._recent: list[tuple[float, float]] = []
@@ -158,10 +159,15 @@ class NavEnv(EzPickle, gym.Env):
         self._build_scene(rng)
         if self.robot is None:
             self.robot = self._robot_factory(self.world)
+            low, high = self.robot.command_low, self.robot.command_high
+            self._command_map = (
+                (float(low[0]), float(low[1])),
+                (float(high[0] - low[0]), float(high[1] - low[1])),
+            )
         (x, y, yaw), goal = self._sample_start_goal(rng)
         self.robot.reset(x, y, yaw, z=self._ground_z(x, y))
-        self.goal = np.array(goal, dtype=float)
-        self._command = np.zeros(2)
+        self.goal = goal
+        self._last_action = np.zeros(2, dtype=np.float32)
         self._goals_reached = 0
         state = self.robot.state()
         self._distance = self._goal_distance(state)
@@ -172,11 +178,13 @@ class NavEnv(EzPickle, gym.Env):
     def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         assert self.robot is not None, "call reset() before step()"
         robot = self.robot
-        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-        low, high = robot.command_low, robot.command_high
-        command = low + 0.5 * (a + 1.0) * (high - low)
-        robot.apply(float(command[0]), float(command[1]))
-        self._command = command
+        a0 = min(max(float(action[0]), -1.0), 1.0)
+        a1 = min(max(float(action[1]), -1.0), 1.0)
+        (lo0, lo1), (span0, span1) = self._command_map
+        u0 = lo0 + 0.5 * (a0 + 1.0) * span0
+        u1 = lo1 + 0.5 * (a1 + 1.0) * span1
+        robot.apply(u0, u1)
+        self._last_action = np.array([a0, a1], dtype=np.float32)
         self.world.step()
 
         state = robot.state()
@@ -184,7 +192,7 @@ class NavEnv(EzPickle, gym.Env):
         clearance = self._clearance(state)
         reached = distance < self.task.goal_radius
         collided = clearance < self.task.collision_margin
-        flipped = robot.is_flipped()
+        flipped = robot.is_flipped(state=state)
         stuck = self._is_stuck(state)
         ctx = StepContext(
             distance=distance,
@@ -195,8 +203,8 @@ class NavEnv(EzPickle, gym.Env):
             reached=reached,
             collided=collided,
             flipped=flipped,
-            v=float(command[0]),
-            omega=float(command[1]),
+            v=u0,
+            omega=u1,
             v_max=robot.v_max,
             omega_max=robot.omega_max,
             dt=self.world.control_dt,
@@ -207,7 +215,7 @@ class NavEnv(EzPickle, gym.Env):
             self._goals_reached += 1
         terminated = collided or flipped or stuck or (reached and not self.task.continue_after_goal)
         if reached and self.task.continue_after_goal and not terminated:
-            self.goal = np.array(self._sample_goal(self.np_random, state.x, state.y))
+            self.goal = self._sample_goal(self.np_random, state.x, state.y)
             distance = self._goal_distance(state)
         self._distance = distance
         obs = self._observe(state)
@@ -235,11 +243,20 @@ class NavEnv(EzPickle, gym.Env):
 
     # -- helpers --------------------------------------------------------------------------------
 
+    @property
+    def goal(self) -> np.ndarray:
+        """The current goal (x, y) in the world frame (m)."""
+        return np.array(self._goal)
+
+    @goal.setter
+    def goal(self, xy: tuple[float, float] | np.ndarray) -> None:
+        self._goal = (float(xy[0]), float(xy[1]))
+
     def _goal_distance(self, state: RobotState) -> float:
-        return math.hypot(self.goal[0] - state.x, self.goal[1] - state.y)
+        return math.hypot(self._goal[0] - state.x, self._goal[1] - state.y)
 
     def _heading_error(self, state: RobotState) -> float:
-        bearing = math.atan2(self.goal[1] - state.y, self.goal[0] - state.x)
+        bearing = math.atan2(self._goal[1] - state.y, self._goal[0] - state.x)
         return wrap_angle(bearing - state.yaw)
 
     def _is_stuck(self, state: RobotState) -> bool:

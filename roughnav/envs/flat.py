@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -93,7 +92,6 @@ class FlatNavEnv(NavEnv):
         high = np.ones(n + 4, dtype=np.float32)
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self._ranges = np.full(n, self.lidar.max_range, dtype=np.float32)
-        self._last_action = np.zeros(2, dtype=np.float32)
         self._goal_marker: int | None = None
 
     def _layout_size(self) -> tuple[float, float]:
@@ -147,16 +145,6 @@ class FlatNavEnv(NavEnv):
 
     def _min_range(self) -> float:
         return float(self._ranges.min())
-
-    def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        self._last_action = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
-        return super().step(action)
-
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[Any, dict[str, Any]]:
-        self._last_action = np.zeros(2, dtype=np.float32)
-        return super().reset(seed=seed, options=options)
 
     def _observe(self, state: RobotState) -> np.ndarray:
         assert self.robot is not None

@@ -9,12 +9,12 @@ rewards live beside the paper's preset and follow the same shape.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 
-@dataclass(frozen=True)
-class StepContext:
-    """What a reward or termination rule may look at after one control step.
+class StepContext(NamedTuple):
+    """What a reward or termination rule may look at after one control step (a named tuple:
+    one is made every step).
 
     Attributes:
         distance: distance from the robot to the goal after the step (m).

@@ -26,6 +26,7 @@ from typing import Literal
 
 import numpy as np
 import pybullet
+from numba import njit
 
 from roughnav.sim.world import World
 
@@ -172,25 +173,38 @@ class OccupancyGrid:
     resolution: float
 
 
+@njit(cache=True)
+def _point_footprint_distance(x: float, y: float, circles: np.ndarray, boxes: np.ndarray) -> float:
+    """Signed distance from one point to the nearest footprint; +inf with no obstacles."""
+    best = np.inf
+    for i in range(circles.shape[0]):
+        d = math.hypot(x - circles[i, 0], y - circles[i, 1]) - circles[i, 2]
+        best = min(best, d)
+    for i in range(boxes.shape[0]):
+        dx, dy = x - boxes[i, 0], y - boxes[i, 1]
+        c, s = boxes[i, 2], boxes[i, 3]
+        qx = abs(c * dx + s * dy) - boxes[i, 4]
+        qy = abs(-s * dx + c * dy) - boxes[i, 5]
+        outside = math.hypot(max(qx, 0.0), max(qy, 0.0))
+        inside = min(max(qx, qy), 0.0)
+        best = min(best, outside + inside)
+    return best
+
+
+@njit(cache=True)
 def _footprint_distance(
     px: np.ndarray, py: np.ndarray, circles: np.ndarray, boxes: np.ndarray
 ) -> np.ndarray:
     """Signed distance from points (N,) to the nearest footprint; +inf with no obstacles.
 
     ``circles`` rows are (x, y, r); ``boxes`` rows are (x, y, cos yaw, sin yaw, hx, hy).
+    Compiled: an env asks this once per step, for one point, and numpy's per-call overhead
+    would cost more than the geometry.
     """
-    best = np.full(px.shape, np.inf)
-    if len(circles):
-        d = np.hypot(px[:, None] - circles[:, 0], py[:, None] - circles[:, 1]) - circles[:, 2]
-        best = np.minimum(best, d.min(axis=1))
-    if len(boxes):
-        dx, dy = px[:, None] - boxes[:, 0], py[:, None] - boxes[:, 1]
-        qx = np.abs(boxes[:, 2] * dx + boxes[:, 3] * dy) - boxes[:, 4]
-        qy = np.abs(-boxes[:, 3] * dx + boxes[:, 2] * dy) - boxes[:, 5]
-        outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-        inside = np.minimum(np.maximum(qx, qy), 0.0)
-        best = np.minimum(best, (outside + inside).min(axis=1))
-    return best
+    out = np.empty(px.shape[0])
+    for k in range(px.shape[0]):
+        out[k] = _point_footprint_distance(px[k], py[k], circles, boxes)
+    return out
 
 
 def _footprint_arrays(obstacles: Sequence[Obstacle]) -> tuple[np.ndarray, np.ndarray]:
@@ -243,9 +257,12 @@ class Layout:
 
         Negative inside an obstacle or outside the arena. Accepts scalars or arrays.
         """
+        hx, hy = 0.5 * self.size_x, 0.5 * self.size_y
+        if isinstance(x, float | int) and isinstance(y, float | int):
+            edge = min(x + hx, hx - x, y + hy, hy - y)
+            return min(edge, _point_footprint_distance(float(x), float(y), *self._arrays))
         px, py = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         flat_x, flat_y = np.atleast_1d(px).ravel(), np.atleast_1d(py).ravel()
-        hx, hy = 0.5 * self.size_x, 0.5 * self.size_y
         edge = np.minimum(
             np.minimum(flat_x + hx, hx - flat_x), np.minimum(flat_y + hy, hy - flat_y)
         )

@@ -36,7 +36,7 @@ import xml.etree.ElementTree as ET
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 import pybullet
@@ -67,9 +67,8 @@ RAY_MASK = 0xFFFF ^ ROBOT_COLLISION_GROUP
 _Rgba = tuple[float, float, float, float]
 
 
-@dataclass(frozen=True)
-class RobotState:
-    """Pose and velocity of a robot's base.
+class RobotState(NamedTuple):
+    """Pose and velocity of a robot's base (a named tuple: read every step, cheap to make).
 
     Attributes:
         x, y, z: base position in the world frame, m.
@@ -205,9 +204,12 @@ class Robot(ABC):
     def state(self) -> RobotState:
         """Current pose and velocity of the base."""
 
-    def is_flipped(self, max_tilt: float = math.radians(75.0)) -> bool:
-        """Whether the body's up axis is tilted more than ``max_tilt`` rad from vertical."""
-        s = self.state()
+    def is_flipped(
+        self, max_tilt: float = math.radians(75.0), state: RobotState | None = None
+    ) -> bool:
+        """Whether the body's up axis is tilted more than ``max_tilt`` rad from vertical
+        (``state``: a state already read this step, to avoid reading it again)."""
+        s = self.state() if state is None else state
         return math.cos(s.roll) * math.cos(s.pitch) < math.cos(max_tilt)
 
     def set_visible(self, visible: bool) -> None:

@@ -134,7 +134,7 @@ class Lidar2D:
         self._rays_for: Robot | None = None
         self._rays: tuple[list[list[float]], list[list[float]]] = ([], [])
 
-    def _ray_table(self, robot: Robot) -> tuple[list[list[float]], list[list[float]]]:
+    def ray_table(self, robot: Robot) -> tuple[list[list[float]], list[list[float]]]:
         """Ray start and end points in the robot's base frame, rebuilt when the robot changes."""
         if robot is not self._rays_for:
             z = self.height - robot.base_height
@@ -152,7 +152,7 @@ class Lidar2D:
 
     def observe(self, robot: Robot) -> np.ndarray:
         """Ranges (m) of all beams, float32, in beam order."""
-        starts, ends = self._ray_table(robot)
+        starts, ends = self.ray_table(robot)
         hits = pybullet.rayTestBatch(
             starts,
             ends,
