@@ -23,7 +23,8 @@ class FlatNavEnv(NavEnv):
     A robot starts at a random free pose in a walled arena and must reach a random goal
     without touching an obstacle. Parts: a robot (``robot``, default a TurtleBot3-like
     :class:`~roughnav.sim.robots.DiffDrive`), an arena (``arena``: a random
-    :class:`~roughnav.sim.arenas.ArenaSpec` or a named layout), a
+    :class:`~roughnav.sim.arenas.ArenaSpec`, fixed by ``layout_seed`` or redrawn, an explicit
+    :class:`~roughnav.sim.arenas.Layout`, or a named layout), a
     :class:`~roughnav.sim.sensors.Lidar2D` (``lidar``) and a :class:`GoalTask` (``task``).
 
     ## Action Space
@@ -52,18 +53,20 @@ class FlatNavEnv(NavEnv):
 
     ## Arguments
     ``arena``, ``robot``, ``lidar``, ``task``, ``physics``, ``new_layout_each_episode``,
-    ``start_clearance``, ``distance_scale`` (None: the arena's diagonal), ``render_mode``.
+    ``layout_seed``, ``start_clearance``, ``distance_scale`` (None: the arena's diagonal),
+    ``render_mode``.
     """
 
     def __init__(
         self,
         *,
-        arena: ArenaSpec | str = ArenaSpec(size_x=6.0, size_y=6.0, n_obstacles=6),
+        arena: ArenaSpec | Layout | str = ArenaSpec(size_x=6.0, size_y=6.0, n_obstacles=6),
         robot: RobotFactory = functools.partial(DiffDrive, v_max=0.5, omega_max=1.5),
         lidar: LidarFactory = functools.partial(Lidar2D, n_beams=24, max_range=3.5),
         task: GoalTask = GoalTask(goal_radius=0.3, collision_margin=0.02),
         physics: PhysicsSpec = PhysicsSpec(physics_hz=240.0, substeps=24),
         new_layout_each_episode: bool = True,
+        layout_seed: int | None = None,
         start_clearance: float = 0.25,
         distance_scale: float | None = None,
         render_mode: str | None = None,
@@ -76,11 +79,14 @@ class FlatNavEnv(NavEnv):
             arena=arena,
             lidar=lidar,
             new_layout_each_episode=new_layout_each_episode,
+            layout_seed=layout_seed,
             start_clearance=start_clearance,
             distance_scale=distance_scale,
         )
         self.arena_spec = arena
-        self.new_layout_each_episode = new_layout_each_episode and isinstance(arena, ArenaSpec)
+        random_layout = isinstance(arena, ArenaSpec) and layout_seed is None
+        self.new_layout_each_episode = new_layout_each_episode and random_layout
+        self.layout_seed = layout_seed
         self.start_clearance = start_clearance
         self.lidar = lidar()
         self.world.add_ground()
@@ -95,14 +101,18 @@ class FlatNavEnv(NavEnv):
         self._goal_marker: int | None = None
 
     def _layout_size(self) -> tuple[float, float]:
-        if isinstance(self.arena_spec, str):
-            layout = named_layout(self.arena_spec)
-            return layout.size_x, layout.size_y
-        return self.arena_spec.size_x, self.arena_spec.size_y
+        spec = self.arena_spec
+        if isinstance(spec, str):
+            spec = named_layout(spec)
+        return spec.size_x, spec.size_y
 
     def _make_layout(self, rng: np.random.Generator) -> Layout:
         if isinstance(self.arena_spec, str):
             return named_layout(self.arena_spec)
+        if isinstance(self.arena_spec, Layout):
+            return self.arena_spec
+        if self.layout_seed is not None:
+            rng = np.random.default_rng(self.layout_seed)
         return generate_layout(self.arena_spec, rng)
 
     def _build_scene(self, rng: np.random.Generator) -> None:

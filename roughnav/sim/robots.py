@@ -146,6 +146,8 @@ class Robot(ABC):
         base_height: height of the base frame above flat ground when the robot rests on it (m);
             sensors are mounted at heights above the ground and subtract it.
         v_max: largest forward speed (m/s).
+        v_min: smallest forward speed (m/s; default ``-v_max``, 0 for a robot that never
+            reverses, as in Yuan's DDPG paper).
         omega_max: largest yaw rate (rad/s).
         command_names: what the two numbers of :meth:`apply` mean.
         command_low, command_high: bounds :meth:`apply` clips the command to.
@@ -162,9 +164,12 @@ class Robot(ABC):
         base_height: float,
         v_max: float,
         omega_max: float,
+        v_min: float | None = None,
     ) -> None:
         if not v_max > 0.0:
             raise ValueError(f"v_max must be > 0, got {v_max!r}")
+        if v_min is not None and not -v_max <= v_min < v_max:
+            raise ValueError(f"v_min must be in [-v_max, v_max), got {v_min!r}")
         if not omega_max > 0.0:
             raise ValueError(f"omega_max must be > 0, got {omega_max!r}")
         self.world = world
@@ -172,6 +177,7 @@ class Robot(ABC):
         self.radius = float(radius)
         self.base_height = float(base_height)
         self.v_max = float(v_max)
+        self.v_min = -self.v_max if v_min is None else float(v_min)
         self.omega_max = float(omega_max)
         c = world.client
         for link in range(-1, c.getNumJoints(body_id)):
@@ -185,7 +191,7 @@ class Robot(ABC):
     @property
     def command_low(self) -> np.ndarray:
         """Lower bounds of the two commands of :meth:`apply`."""
-        return np.array([-self.v_max, -self.omega_max], dtype=np.float32)
+        return np.array([self.v_min, -self.omega_max], dtype=np.float32)
 
     @property
     def command_high(self) -> np.ndarray:
@@ -263,6 +269,7 @@ class DiffDrive(Robot):
         height: body height (Burger: 0.192 m).
         wheel_base: distance between the wheels (Burger: 0.160 m).
         v_max: largest forward speed (Burger: 0.22 m/s; Yuan's DDPG paper: 0.5 m/s).
+        v_min: smallest forward speed (default ``-v_max``; Yuan's DDPG paper: 0).
         omega_max: largest yaw rate (Burger: 2.84 rad/s; Yuan's DDPG paper: 0.5 rad/s).
         mode: ``"kinematic"`` or ``"dynamic"`` (see above).
         mass: body mass in dynamic mode (Burger: about 1 kg).
@@ -278,6 +285,7 @@ class DiffDrive(Robot):
         wheel_base: float = 0.16,
         v_max: float = 0.22,
         omega_max: float = 2.84,
+        v_min: float | None = None,
         mode: Literal["kinematic", "dynamic"] = "kinematic",
         mass: float = 1.0,
         rgba: _Rgba = (0.15, 0.35, 0.85, 1.0),
@@ -297,7 +305,13 @@ class DiffDrive(Robot):
             basePosition=(0.0, 0.0, half_h),
         )
         super().__init__(
-            world, body, radius=radius, base_height=half_h, v_max=v_max, omega_max=omega_max
+            world,
+            body,
+            radius=radius,
+            base_height=half_h,
+            v_max=v_max,
+            omega_max=omega_max,
+            v_min=v_min,
         )
         self.mode = mode
         self.wheel_base = float(wheel_base)
@@ -333,7 +347,7 @@ class DiffDrive(Robot):
 
     def apply(self, v: float, omega: float) -> None:
         """Command forward speed ``v`` (m/s) and yaw rate ``omega`` (rad/s), clipped."""
-        self._v = _clip(float(v), self.v_max)
+        self._v = min(max(float(v), self.v_min), self.v_max)
         self._omega = _clip(float(omega), self.omega_max)
 
     def state(self) -> RobotState:

@@ -237,3 +237,17 @@ def test_car_ackermann_angles_share_one_turning_centre(world: World) -> None:
         car.wheelbase / math.tan(right) - half
     )
     assert car.steering_angles(-0.6) == pytest.approx((-right, -left))
+
+
+def test_diffdrive_v_min_bounds_the_command_range_and_the_clip():
+    from roughnav.sim.robots import DiffDrive
+    from roughnav.sim.world import World
+
+    with World(physics_hz=10.0, substeps=1) as world:
+        robot = DiffDrive(world, v_max=0.5, omega_max=0.5, v_min=0.0)
+        np.testing.assert_allclose(robot.command_low, [0.0, -0.5])
+        np.testing.assert_allclose(robot.command_high, [0.5, 0.5])
+        robot.reset(0.0, 0.0, 0.0)
+        robot.apply(-0.3, 0.0)  # reversing is clipped to a stop
+        world.step()
+        assert robot.state().x == pytest.approx(0.0)

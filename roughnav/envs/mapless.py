@@ -1,0 +1,159 @@
+"""Yuan's mapless navigation (DDPG, after Tai et al. 2017): the reward and the worlds.
+
+``roughnav/MaplessNav-v0`` is :class:`~roughnav.envs.flat.FlatNavEnv` with the paper's parts:
+a TurtleBot-like diff drive that never reverses (v in [0, 0.5] m/s, omega in [-0.5, 0.5]
+rad/s, Sec. III-A), ten range findings over the front 180 degrees normalised by 3.5 m, the
+target in polar coordinates and the previous action (the 14-D state of Tai et al.), the reward
+of Sec. III-C, and targets that respawn on arrival. ``world`` picks the arena: the curriculum's
+``a`` (no obstacles) and ``b`` (four corner cubes), and the evaluation worlds ``unseen1``,
+``unseen2`` and ``moving`` (Figs. 2, 4, 6).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+from roughnav.envs.base import GoalTask, PhysicsSpec
+from roughnav.envs.flat import FlatNavEnv
+from roughnav.envs.rewards import StepContext
+from roughnav.sim.arenas import ArenaSpec, Layout, MovingObstacle, Obstacle, named_layout
+from roughnav.sim.robots import DiffDrive
+from roughnav.sim.sensors import Lidar2D
+
+ARENA_SIZE = 4.0
+"""Side of the square arena (m), Sec. III-A ("a 4x4 ground")."""
+V_MAX, OMEGA_MAX = 0.5, 0.5
+"""Velocity limits (m/s, rad/s), Sec. III-A."""
+RANGE_NORMALISATION = 3.5
+"""Range findings are divided by 3.5 m (authors' code, environment.py line 189)."""
+COLLISION_RANGE = 0.2
+"""c_o: a range below 0.2 m is a collision (authors' code, environment.py line 100)."""
+ARRIVE_DISTANCE = 0.2
+"""c_d: the target is reached within 0.2 m (authors' code, training threshold, line 35)."""
+EPISODE_STEPS = 250
+"""Steps per episode (authors' code, ddpg_stage_1.py line 72: ``one_round_step >= 250``)."""
+WORLDS = ("a", "b", "unseen1", "unseen2", "moving")
+
+
+@dataclass(frozen=True)
+class TaiReward:
+    """Sec. III-C: r = 120 if d_t < c_d; -100 if min x_t < c_o; else 500 (d_{t-1} - d_t).
+
+    Terms ``arrive``, ``collision``, ``progress`` (one of them is non-zero each step; an
+    arrival outranks a collision in the same step, as in the authors' ``setReward``).
+    """
+
+    arrive: float = 120.0
+    collision: float = -100.0
+    progress_gain: float = 500.0
+
+    def __call__(self, ctx: StepContext) -> dict[str, float]:
+        terms = {"arrive": 0.0, "collision": 0.0, "progress": 0.0}
+        if ctx.reached:
+            terms["arrive"] = self.arrive
+        elif ctx.collided:
+            terms["collision"] = self.collision
+        else:
+            terms["progress"] = self.progress_gain * (ctx.prev_distance - ctx.distance)
+        return terms
+
+
+UNSEEN1 = ArenaSpec(
+    size_x=ARENA_SIZE,
+    size_y=ARENA_SIZE,
+    n_obstacles=5,
+    shapes=("box", "cylinder", "sphere"),
+    size_range=(0.3, 0.5),
+    height=0.4,
+    min_clearance=0.6,
+)
+"""Unseen env 1 (Fig. 4a): cube, sphere and cylinder obstacles at random positions; the count
+and sizes are read off the figure approximately (unstated in the text)."""
+
+UNSEEN2 = ArenaSpec(
+    size_x=ARENA_SIZE,
+    size_y=ARENA_SIZE,
+    n_obstacles=8,
+    shapes=("box", "cylinder", "sphere"),
+    size_range=(0.3, 0.5),
+    height=0.4,
+    min_clearance=0.45,
+)
+"""Unseen env 2 (Fig. 4b): more obstacles and narrower passages than unseen env 1."""
+
+UNSEEN_LAYOUT_SEEDS = {"unseen1": 101, "unseen2": 202}
+"""Each unseen env is one fixed world, as in the paper; these seeds draw them."""
+
+MOVING_SPEED = 0.2
+"""Speed of the moving cube (m/s), Sec. IV."""
+
+
+def moving_layout() -> Layout:
+    """The ``moving`` world: the four corner cubes plus a cube crossing the arena at 0.2 m/s."""
+    corners = named_layout("four_corners_4x4")
+    cube = Obstacle.box(0.0, -1.2, (0.4, 0.4, 0.4))
+    crossing = MovingObstacle(cube, waypoints=((0.0, -1.2), (0.0, 1.2)), speed=MOVING_SPEED)
+    return Layout(ARENA_SIZE, ARENA_SIZE, obstacles=corners.obstacles, moving=(crossing,))
+
+
+def world_arena(world: str) -> dict[str, Any]:
+    """The ``arena`` (and ``layout_seed``) arguments of FlatNavEnv for one of :data:`WORLDS`."""
+    if world == "a":
+        return {"arena": "empty_4x4"}
+    if world == "b":
+        return {"arena": "four_corners_4x4"}
+    if world in UNSEEN_LAYOUT_SEEDS:
+        spec = UNSEEN1 if world == "unseen1" else UNSEEN2
+        return {"arena": spec, "layout_seed": UNSEEN_LAYOUT_SEEDS[world]}
+    if world == "moving":
+        return {"arena": moving_layout()}
+    raise ValueError(f"world: unknown {world!r}; allowed: {', '.join(WORLDS)}")
+
+
+class MaplessNavEnv(FlatNavEnv):
+    """``FlatNavEnv`` with the parts of Yuan's paper; see the module docstring.
+
+    Observation (14,): ten ranges / 3.5 m over the front 180 degrees (beam 0 at -90 degrees,
+    the robot's right), target distance / arena diagonal, target bearing / pi, previous
+    action (2,) in [-1, 1] (the previous (v, omega), normalised). Action (2,) in [-1, 1]:
+    ``v = 0.25 (a0 + 1)`` in [0, 0.5] m/s — an affine map of tanh, which equals a sigmoid
+    output (the paper's linear-velocity activation) — and ``omega = 0.5 a1`` rad/s.
+    Collision is the paper's ``min x_t < c_o`` evaluated on the exact distance from the
+    robot's centre to the nearest obstacle (a dense 360 degree scan), not on the ten sparse
+    beams, so an obstacle between two beams still counts.
+    """
+
+    def __init__(
+        self,
+        *,
+        world: str = "a",
+        arrive_distance: float = ARRIVE_DISTANCE,
+        render_mode: str | None = None,
+    ) -> None:
+        self.world_name = world
+        robot = functools.partial(DiffDrive, v_max=V_MAX, omega_max=OMEGA_MAX, v_min=0.0)
+        radius = 0.105  # TurtleBot3 Burger footprint, the DiffDrive default
+        super().__init__(
+            **world_arena(world),
+            robot=robot,
+            lidar=functools.partial(
+                Lidar2D, n_beams=10, fov=3.141592653589793, max_range=RANGE_NORMALISATION
+            ),
+            task=GoalTask(
+                goal_radius=arrive_distance,
+                min_goal_distance=0.5,
+                collision_margin=COLLISION_RANGE - radius,
+                continue_after_goal=True,
+                reward=TaiReward(),
+            ),
+            physics=PhysicsSpec(physics_hz=10.0, substeps=1),
+            start_clearance=0.15,
+            render_mode=render_mode,
+        )
+        self._ezpickle_kwargs = {
+            "world": world,
+            "arrive_distance": arrive_distance,
+            "render_mode": render_mode,
+        }
