@@ -67,6 +67,15 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--results-dir", type=Path, default=None, help="default: results/")
     rep.add_argument("--no-progress", action="store_true", help="no per-cell progress bar")
 
+    ev = sub.add_parser("evaluate", help="evaluate a paper's saved agents on fresh seeds")
+    ev.add_argument("paper", help="paper id")
+    ev.add_argument("--profile", default="quick", help=f"one of {', '.join(PROFILES)}")
+    ev.add_argument("--env", required=True, help="evaluation world or env name")
+    ev.add_argument("--episodes", type=int, default=100, help="episodes (or targets) per agent")
+    ev.add_argument("--seed", type=int, default=12345, help="evaluation seed")
+    ev.add_argument("--agent", default=None, help="which agent (paper-specific; default first)")
+    ev.add_argument("--json", action="store_true", help="print the metrics as JSON")
+
     bench = sub.add_parser("bench", help="env steps/s against the floor of their primitives")
     bench.add_argument("--steps", type=int, default=3000, help="steps timed per env (> 0)")
     bench.add_argument("--envs", nargs="*", default=None, help="env ids (default: all)")
@@ -115,6 +124,37 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 1 if any(o.status == "failed" for o in outcomes) else 0
 
 
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    import importlib
+    import json
+
+    from roughnav import papers
+
+    paper = papers.get(args.paper)
+    if args.profile not in PROFILES:
+        raise ParameterError(
+            "profile", f"unknown profile {args.profile!r}; allowed: {', '.join(PROFILES)}"
+        )
+    if args.episodes <= 0:
+        raise ParameterError("episodes", f"must be a positive number, got {args.episodes}")
+    if args.seed < 0:
+        raise ParameterError("seed", f"must be a non-negative integer, got {args.seed}")
+    if paper.evaluator is None:
+        with_eval = [p.paper_id for p in papers.REGISTRY.values() if p.evaluator]
+        raise ParameterError("paper", f"{args.paper} has no evaluator; allowed: {with_eval}")
+    module, name = paper.evaluator.split(":")
+    evaluate = getattr(importlib.import_module(module), name)
+    result = evaluate(args.profile, args.env, args.episodes, args.seed, args.agent)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        from tabulate import tabulate
+
+        rows = [{"agent": k, **v} for k, v in result["per_seed"].items()]
+        print(tabulate(rows, headers="keys", floatfmt=".3g"))
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     import roughnav
     from roughnav import bench
@@ -154,6 +194,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_list()
         if args.command == "reproduce":
             return cmd_reproduce(args)
+        if args.command == "evaluate":
+            return cmd_evaluate(args)
         if args.command == "bench":
             return cmd_bench(args)
         if args.command == "check-notebooks":

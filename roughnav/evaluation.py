@@ -121,3 +121,24 @@ def paper_vs_ours(
             for name, reported, ours in rows
         ]
     )
+
+
+def claims_table(rows: list[tuple[str, str, str, bool]], source: str) -> pd.DataFrame:
+    """Qualitative claims checked against our measurements: (claim, paper, ours, holds).
+
+    ``holds`` must be computed from our numbers; the verdict follows from it.
+    """
+    import pandas as pd
+
+    return pd.DataFrame(
+        [
+            {
+                "metric": claim,
+                "paper": paper,
+                "ours": ours,
+                "verdict": "reproduced" if holds else "not reproduced",
+                "paper source": source,
+            }
+            for claim, paper, ours, holds in rows
+        ]
+    )

@@ -12,6 +12,7 @@ import hashlib
 import json
 import os
 import platform
+import shutil
 import subprocess
 import sys
 from collections.abc import Iterable, Mapping
@@ -151,6 +152,36 @@ def write_json_atomic(path: Path, data: Mapping[str, Any]) -> None:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     tmp.write_text(json.dumps(data, indent=2, sort_keys=False, default=str) + "\n")
     os.replace(tmp, path)
+
+
+def pid_alive(pid: int) -> bool:
+    """Whether a process with this id exists (so its temporary folders are still in use)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_temporaries(parent: Path, patterns: Iterable[str]) -> list[Path]:
+    """Remove folders named ``<...>-<pid>`` matching ``patterns`` whose process is gone.
+
+    Atomic writers here build ``.<name>.tmp-<pid>`` folders and rename them into place; a
+    killed writer leaves its folder behind, never in place of a complete one.
+    """
+    removed = []
+    if not parent.exists():
+        return removed
+    for pattern in patterns:
+        for folder in parent.glob(pattern):
+            pid_text = folder.name.rsplit("-", 1)[-1]
+            if pid_text.isdigit() and int(pid_text) != os.getpid() and pid_alive(int(pid_text)):
+                continue
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return removed
 
 
 def read_record(folder: Path) -> dict[str, Any] | None:

@@ -28,6 +28,7 @@ from roughnav.records import (
     inputs_fingerprint,
     now,
     read_record,
+    remove_stale_temporaries,
     source_files,
     write_json_atomic,
 )
@@ -115,30 +116,10 @@ def folder_status(job: Job) -> str:
     return "complete"
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def clean_leftovers(job: Job) -> list[Path]:
     """Remove temporary folders that interrupted runs of this job left behind."""
-    removed = []
-    parent = job.out_dir.parent
-    if not parent.exists():
-        return removed
-    for pattern in (f".{job.profile}.tmp-*", f".{job.profile}.old-*"):
-        for folder in parent.glob(pattern):
-            pid_text = folder.name.rsplit("-", 1)[-1]
-            if pid_text.isdigit() and _pid_alive(int(pid_text)) and int(pid_text) != os.getpid():
-                continue
-            shutil.rmtree(folder, ignore_errors=True)
-            removed.append(folder)
-    return removed
+    patterns = (f".{job.profile}.tmp-*", f".{job.profile}.old-*")
+    return remove_stale_temporaries(job.out_dir.parent, patterns)
 
 
 def _papermill_execute(job: Job, out_dir: Path, progress: bool) -> None:

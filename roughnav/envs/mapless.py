@@ -122,7 +122,8 @@ class MaplessNavEnv(FlatNavEnv):
     output (the paper's linear-velocity activation) — and ``omega = 0.5 a1`` rad/s.
     Collision is the paper's ``min x_t < c_o`` evaluated on the exact distance from the
     robot's centre to the nearest obstacle (a dense 360 degree scan), not on the ten sparse
-    beams, so an obstacle between two beams still counts.
+    beams, so an obstacle between two beams still counts. ``layout`` replaces the world's
+    arena with an explicit one (the Fig. 6 probes).
     """
 
     def __init__(
@@ -130,13 +131,15 @@ class MaplessNavEnv(FlatNavEnv):
         *,
         world: str = "a",
         arrive_distance: float = ARRIVE_DISTANCE,
+        layout: Layout | None = None,
         render_mode: str | None = None,
     ) -> None:
         self.world_name = world
         robot = functools.partial(DiffDrive, v_max=V_MAX, omega_max=OMEGA_MAX, v_min=0.0)
         radius = 0.105  # TurtleBot3 Burger footprint, the DiffDrive default
+        arena = world_arena(world) if layout is None else {"arena": layout}
         super().__init__(
-            **world_arena(world),
+            **arena,
             robot=robot,
             lidar=functools.partial(
                 Lidar2D, n_beams=10, fov=3.141592653589793, max_range=RANGE_NORMALISATION
@@ -155,5 +158,6 @@ class MaplessNavEnv(FlatNavEnv):
         self._ezpickle_kwargs = {
             "world": world,
             "arrive_distance": arrive_distance,
+            "layout": layout,
             "render_mode": render_mode,
         }

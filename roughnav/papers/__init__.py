@@ -14,6 +14,7 @@ from typing import Any
 import yaml
 
 from roughnav.config import PROFILES, PaperConfig, ParameterError
+from roughnav.papers.ddpg_mapless import DdpgMaplessConfig
 from roughnav.papers.example_rollout import ExampleRolloutConfig
 from roughnav.paths import NOTEBOOKS_DIR, PAPER_FACTS_DIR
 
@@ -25,6 +26,8 @@ class Paper:
     paper_id: str
     title: str
     config: type[PaperConfig]
+    evaluator: str | None = None
+    """``"module:function"`` behind ``roughnav evaluate <paper_id>``, if the paper has one."""
 
     @property
     def notebook(self) -> Path:
@@ -47,6 +50,12 @@ class Paper:
 REGISTRY: Mapping[str, Paper] = {
     p.paper_id: p
     for p in (
+        Paper(
+            "ddpg_mapless",
+            "Yuan: DDPG mapless navigation with a curriculum and an RRT* baseline",
+            DdpgMaplessConfig,
+            "roughnav.papers.ddpg_mapless:evaluate_cli",
+        ),
         Paper(
             "example_rollout",
             "Runner example: a random policy on a gymnasium toy env",

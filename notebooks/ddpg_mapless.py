@@ -1,0 +1,296 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Mapless navigation with DDPG, a curriculum, and an RRT* baseline
+#
+# *Lyuheng Yuan, "Mapless Navigation Using Deep-RL Algorithms"* (course project, UPenn ESE 650;
+# code: lyuheng/650project), after *Tai, Paolo & Liu, "Virtual-to-real deep reinforcement
+# learning: continuous control of mobile robots for mapless navigation", IROS 2017*.
+#
+# **The claim.** A DDPG policy that sees only ten sparse range findings, the target in polar
+# coordinates and its own previous velocity learns to drive a TurtleBot to targets in a
+# 4 × 4 m arena. Pretrained with no obstacles and fine-tuned with four corner cubes, it reaches
+# 100 % of targets in an unseen arena of mixed obstacle shapes, still gets there (slower) in a
+# denser one, reacts earlier to a moving cube than to a static one, and drives longer, loopier
+# paths than an RRT* planner that knows the map.
+
+# %% tags=["parameters"]
+profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never the task)
+seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
+overrides = {}  # config overrides by field name, e.g. {"gamma": 0.95}
+out_dir = "../results/ddpg_mapless/quick"  # where figures, tables, agents and metrics go
+
+# %% [markdown]
+# ## 1. The setup, as the paper states it
+
+# %%
+from pathlib import Path
+
+import imageio.v3 as iio
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from roughnav import papers
+from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
+from roughnav.experiment import load_episodes, run_all
+from roughnav.papers import ddpg_mapless as dm
+from roughnav.plotting import draw_layout, draw_targets, mean_band, save_figure, use_style
+from roughnav.results import save_table, write_metrics
+
+use_style()
+out = Path(out_dir)
+paper = papers.get("ddpg_mapless")
+facts = paper.facts()
+config = papers.resolve("ddpg_mapless", profile, seeds, overrides)
+pd.DataFrame(
+    [{"fact": k, "value": v["value"], "source": v["source"]} for k, v in facts["setup"].items()]
+)
+
+# %% [markdown]
+# Our configuration for this profile — every field with its source (`paper` profile values
+# are the paper's and the authors' code's):
+
+# %%
+pd.DataFrame(config.describe()).assign(value=[getattr(config, f) for f in config.field_names()])[
+    ["name", "value", "help", "source", "budget"]
+]
+
+# %% [markdown]
+# ### Deviations from the paper
+#
+# 1. **Simulator.** PyBullet with a kinematic TurtleBot-sized disc (radius 0.105 m) instead of
+#    Gazebo/ROS: the policy's commands are integrated exactly on the unicycle model at 10 Hz.
+#    The paper's point is the learning problem, not wheel dynamics.
+# 2. **Collision test.** The paper ends an episode when the minimum range falls below
+#    c_o = 0.2 m; we evaluate that on the exact distance from the robot's centre to the
+#    nearest obstacle (a dense 360° scan), not on the ten sparse beams, so nothing slips
+#    between beams. The ten beams are still the whole observation.
+# 3. **Actor output.** SB3's actor ends in tanh for both outputs; the env maps the first one
+#    affinely onto v ∈ [0, 0.5] m/s, which is a sigmoid of twice the pre-activation — the
+#    paper's sigmoid. The critic concatenates state and action at its input (SB3), where Tai
+#    et al. merge the action at the second layer.
+# 4. **Network size.** `paper` uses Tai et al.'s three 512-unit layers (the authors' code used
+#    400-300 with batch norm); `quick` uses 256-256 and `smoke` 32-32 to fit the CPU budget.
+# 5. **Budgets.** The paper gives no step counts, seeds or trial counts. `quick` trains
+#    20k + 20k steps on 2 seeds; `paper` 100k + 100k on 5 seeds.
+# 6. **Worlds.** The paper shows its unseen worlds only in pictures: ours are drawn once from
+#    fixed seeds (5 mixed obstacles in unseen 1; 8 with narrower gaps in unseen 2). The
+#    authors' code samples targets in ±3.6 m (an 8 × 8 m world); we follow the text's 4 × 4 m.
+# 7. **Episodes.** 250 steps, as in the authors' training loop; a reached target respawns
+#    without ending the episode. Evaluation counts targets: each has 250 steps to be reached.
+
+# %% [markdown]
+# ## 2. Train: the curriculum (a → b) and, as an ablation, (b) from scratch
+#
+# Each seed trains in its own process; a finished run is loaded, not retrained.
+
+# %%
+specs = dm.run_specs(config, out / "agents")
+records = run_all(specs)
+pd.DataFrame(
+    [
+        {"variant": r["variant"], "seed": r["seed"], "wall_s": r["wall_seconds"], **r["summary"]}
+        for r in records
+    ]
+)
+
+# %% [markdown]
+# ### Fig. 3 analogue: training curves of stage (a) and stage (b)
+
+# %%
+curves = dm.training_curves(load_episodes(specs), window=max(config.steps_stage_a // 10, 100))
+fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+for variant, label in (("curriculum", "curriculum a → b"), ("scratch", "(b) from scratch")):
+    part = curves[curves["variant"] == variant]
+    mean_band(axes[0], part, "timestep", "return", label=label)
+    mean_band(axes[1], part, "timestep", "success_rate", label=label)
+for ax in axes:
+    ax.axvline(config.steps_stage_a, color="0.5", ls="--", lw=1)
+    ax.set_xlabel("training step")
+axes[0].set(ylabel="episode return", title="Fig. 3 analogue: return")
+axes[1].set(ylabel="targets reached / attempted", title="Fig. 3 analogue: success rate")
+axes[1].text(config.steps_stage_a, 0.02, " stage (b) starts", color="0.4", fontsize=8)
+axes[0].legend()
+save_figure(fig, out, "fig3_training_curves")
+
+# %% [markdown]
+# ## 3. Evaluation on the training world (b) and the two unseen worlds
+#
+# Every agent drives to `eval_targets` fresh targets per world (evaluation seeds disjoint
+# from training seeds). A target ends as reached, collision (the robot restarts) or time-out.
+
+# %%
+per_seed = dm.evaluate_runs(config, specs)
+save_table(per_seed, out, "evaluation_per_seed")
+table = dm.aggregate(per_seed)
+table.insert(2, "paper_success", table["world"].map({"unseen1": 1.0}).astype(object))
+save_table(table, out, "evaluation")
+table
+
+# %% [markdown]
+# ### Fig. 4 analogue: the worlds and the curriculum agent's trajectories
+
+# %%
+best = next(s for s in specs if s.variant == "curriculum")
+fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
+for ax, world in zip(axes, dm.EVAL_WORLDS, strict=True):
+    env = dm.make_eval_env(world, config.arrive_distance)
+    run = dm.drive_targets(dm.policy_of(dm.load_model(best.run_dir / "model.zip")), env, 5, 7, 250)
+    draw_layout(ax, env.arena.layout)
+    for points, row in zip(run.attrs["trajectories"], run.to_dict("records"), strict=True):
+        xy = np.asarray(points)
+        ax.plot(xy[:, 0], xy[:, 1], lw=1.2)
+        ax.plot(row["goal_x"], row["goal_y"], marker="*", ms=10, color="tab:green")
+    ax.set_title(f"world {world}: {', '.join(run['outcome'])}", fontsize=8)
+    env.close()
+fig.suptitle("Fig. 4 analogue: five targets per world (seed-0 curriculum agent)")
+save_figure(fig, out, "fig4_worlds_trajectories")
+
+# %% [markdown]
+# ## 4. Fig. 5 analogue: DDPG against RRT* on the same numbered targets
+#
+# RRT* (OMPL) knows the map: it plans from the robot to each target in turn with the robot's
+# collision radius plus 5 cm, and a pure-pursuit controller with the same speed limits
+# drives the path.
+
+# %%
+fig5 = dm.fig5_sequence(config, best.run_dir / "model.zip")
+fig, axes = plt.subplots(1, 2, figsize=(10, 4.6))
+for ax, name in zip(axes, ("rrt", "ddpg"), strict=True):
+    draw_layout(ax, fig5["layout"])
+    draw_targets(ax, fig5["targets"])
+    paths = (
+        [r["trajectory"] for r in fig5["rrt"]]
+        if name == "rrt"
+        else fig5["ddpg"].attrs["trajectories"]
+    )
+    for points in paths:
+        xy = np.asarray(points)
+        ax.plot(xy[:, 0], xy[:, 1], lw=1.3)
+axes[0].set_title("Fig. 5a analogue: RRT* + pure pursuit")
+axes[1].set_title("Fig. 5b analogue: DDPG agent")
+save_figure(fig, out, "fig5_rrt_vs_ddpg")
+fig5_lengths = dm.fig5_table(fig5)
+save_table(fig5_lengths, out, "fig5_path_lengths")
+fig5_lengths
+
+# %% [markdown]
+# ## 5. Fig. 6 analogue: reacting to a static and to a moving cube
+#
+# The same start, goal and agent in three probes: no obstacle, a static cube ahead, and a
+# cube crossing the path at 0.2 m/s. The reaction time is the first moment the agent's
+# command departs (by more than 0.1 in normalised units) from what it does with no obstacle.
+
+# %%
+probe = dm.fig6_probe(config, best.run_dir / "model.zip")
+reaction = dm.reaction_times(probe)
+fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharex=True)
+for name, style in (("none", ":"), ("static", "-"), ("moving", "--")):
+    part = probe[probe["probe"] == name]
+    axes[0].plot(part["t_s"], part["v"], ls=style, label=name)
+    axes[1].plot(part["t_s"], part["omega"], ls=style, label=name)
+for name, color in (("static", "tab:orange"), ("moving", "tab:green")):
+    for ax in axes:
+        if np.isfinite(reaction[name]):
+            ax.axvline(reaction[name], color=color, lw=0.8)
+axes[0].set(xlabel="time (s)", ylabel="v (m/s)", title="Fig. 6 analogue: linear velocity")
+axes[1].set(xlabel="time (s)", ylabel="ω (rad/s)", title="Fig. 6 analogue: angular velocity")
+axes[0].legend()
+save_figure(fig, out, "fig6_static_vs_moving")
+save_table(probe, out, "fig6_probe")
+pd.Series(reaction, name="reaction time (s)")
+
+# %% [markdown]
+# ## 6. Ablation: is the curriculum needed?
+#
+# The same total steps spent on world (b) from scratch, evaluated like the curriculum agents.
+
+# %%
+ablation = table[table["world"] == "unseen1"][["variant", "success", "success_ci", "collision",
+                                               "time_s", "path_m", "seeds"]]  # fmt: skip
+save_table(ablation, out, "ablation_curriculum_vs_scratch")
+ablation
+
+# %% [markdown]
+# ## 7. One episode in unseen world 1
+
+# %%
+frames = dm.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250)
+iio.imwrite(out / "episode_unseen1.gif", np.stack(frames[::2]), duration=200, loop=0)
+plt.imshow(frames[-1])
+plt.axis("off")
+plt.title(f"last of {len(frames)} frames (episode_unseen1.gif)")
+
+# %% [markdown]
+# ## 8. The paper against ours
+
+# %%
+cur = per_seed[per_seed["variant"] == "curriculum"]
+success1 = interval_estimate(cur[cur["world"] == "unseen1"]["success"].to_numpy())
+success2 = interval_estimate(cur[cur["world"] == "unseen2"]["success"].to_numpy())
+time1 = cur[cur["world"] == "unseen1"]["time_s"].mean()
+time2 = cur[cur["world"] == "unseen2"]["time_s"].mean()
+ratio = fig5_lengths["ratio_ddpg_over_rrt"].dropna()
+source = "papers/ddpg_mapless.yaml"
+numbers = paper_vs_ours(
+    [("success rate, unseen env 1", facts["reported"]["success_unseen1"]["value"], success1)],
+    tolerance=0.1,
+    source=source,
+)
+claims = claims_table(
+    [
+        (
+            "unseen env 2: targets reached, more slowly",
+            "reached eventually, taking longer",
+            f"success {success2}; {time2:.1f} s vs {time1:.1f} s per target",
+            success2.value > 0.5 and time2 > time1,
+        ),
+        (
+            "earlier reaction to a moving cube (Fig. 6)",
+            "angular velocity changes ahead of the static case",
+            f"moving {reaction['moving']:.1f} s vs static {reaction['static']:.1f} s",
+            reaction["moving"] < reaction["static"],
+        ),
+        (
+            "longer, loopier paths than RRT* (Fig. 5)",
+            "circles and U-turns compared with RRT*",
+            f"DDPG / RRT* path length {ratio.mean():.2f} over {len(ratio)} targets",
+            len(ratio) > 0 and ratio.mean() > 1.0,
+        ),
+    ],
+    source=source,
+)
+verdicts = pd.concat([numbers, claims], ignore_index=True)
+save_table(verdicts, out, "reported_vs_ours")
+write_metrics(
+    out,
+    {
+        "success_unseen1": success1.value,
+        "success_unseen2": success2.value,
+        "reaction_static_s": reaction["static"],
+        "reaction_moving_s": reaction["moving"],
+        "path_ratio_ddpg_rrt": float(ratio.mean()) if len(ratio) else float("nan"),
+    },
+    headline="success_unseen1",
+    ci=(success1.low, success1.high),
+)
+verdicts
+
+# %% [markdown]
+# ## Exercises
+#
+# 1. Set `overrides={"steps_stage_a": 1000}` (almost no pretraining): does the curriculum
+#    still beat training on (b) from scratch?
+# 2. Swap the reward for `roughnav.envs.rewards.ProgressReward` with a time cost: do the
+#    circles of Fig. 5 shrink?
+# 3. Give the policy 20 beams instead of 10 (`roughnav.envs.mapless.MaplessNavEnv` builds its
+#    lidar in ten lines). Does unseen env 2 get easier?

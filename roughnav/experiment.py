@@ -1,0 +1,156 @@
+"""Train -> checkpoint -> evaluate, cached and resumable, with seeds run in parallel.
+
+A training run is identified by a :class:`RunSpec` (what to train, with which parameters and
+seed). Its folder holds ``model.zip``, ``episodes.csv`` (one row per training episode) and
+``train.json`` (the spec, its hash, wall time); a run whose ``train.json`` matches its spec is
+loaded instead of trained again, so re-running a notebook cell or an interrupted notebook
+resumes where it stopped. Runs are executed in worker processes (one torch thread each) and
+a single progress bar in the parent counts their environment steps.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import shutil
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from roughnav.records import remove_stale_temporaries
+
+TRAIN_RECORD = "train.json"
+EPISODES_FILE = "episodes.csv"
+MODEL_FILE = "model.zip"
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One training run: a name (``variant``), its seed, its parameters, and where it lives.
+
+    ``trainer`` is an importable ``"module:function"`` called in the worker as
+    ``trainer(spec, out_dir, progress)``; it must save ``model.zip`` and ``episodes.csv`` into
+    ``out_dir`` (a temporary folder renamed to ``spec.run_dir`` when it returns), call
+    ``progress(n)`` as it takes environment steps, and return a JSON-able summary.
+    """
+
+    variant: str
+    seed: int
+    params: Mapping[str, Any]
+    root: Path
+    trainer: str
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def run_dir(self) -> Path:
+        return self.root / self.variant / f"seed{self.seed}"
+
+    def spec_hash(self) -> str:
+        payload = {"variant": self.variant, "seed": self.seed, "params": dict(self.params)}
+        payload["trainer"] = self.trainer
+        text = json.dumps(payload, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def is_done(self) -> bool:
+        try:
+            record = json.loads((self.run_dir / TRAIN_RECORD).read_text())
+        except (OSError, ValueError):
+            return False
+        return record.get("spec_hash") == self.spec_hash() and (self.run_dir / MODEL_FILE).exists()
+
+
+def _resolve(trainer: str) -> Callable[..., dict[str, Any]]:
+    import importlib
+
+    module, name = trainer.split(":")
+    return getattr(importlib.import_module(module), name)
+
+
+_COUNTER: Any = None
+
+
+def _init_worker(counter: Any) -> None:
+    global _COUNTER
+    _COUNTER = counter
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def _progress(n: int) -> None:
+    if _COUNTER is not None:
+        with _COUNTER.get_lock():
+            _COUNTER.value += n
+
+
+def _run_one(spec: RunSpec) -> dict[str, Any]:
+    """Train one run into a temporary folder, then rename it into place."""
+    final = spec.run_dir
+    tmp = final.with_name(f".{final.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    t0 = time.perf_counter()
+    summary = _resolve(spec.trainer)(spec, tmp, _progress)
+    record = {
+        "variant": spec.variant,
+        "seed": spec.seed,
+        "params": dict(spec.params),
+        "spec_hash": spec.spec_hash(),
+        "wall_seconds": round(time.perf_counter() - t0, 2),
+        "summary": summary,
+    }
+    (tmp / TRAIN_RECORD).write_text(json.dumps(record, indent=2, default=str) + "\n")
+    if final.exists():
+        shutil.rmtree(final)
+    os.replace(tmp, final)
+    return record
+
+
+def total_steps(spec: RunSpec) -> int:
+    """Environment steps a run will take, for the progress bar (``params["total_steps"]``)."""
+    return int(spec.params.get("total_steps", 0))
+
+
+def run_all(
+    specs: Sequence[RunSpec], processes: int = 2, progress: bool = True
+) -> list[dict[str, Any]]:
+    """Train every run that is not done (in parallel) and return all their records in order."""
+    from tqdm.auto import tqdm
+
+    for spec in specs:
+        remove_stale_temporaries(spec.run_dir.parent, (f".{spec.run_dir.name}.tmp-*",))
+    todo = [s for s in specs if not s.is_done()]
+    if todo:
+        ctx = mp.get_context("spawn")
+        counter = ctx.Value("q", 0)
+        total = sum(total_steps(s) for s in todo)
+        bar = tqdm(
+            total=total, desc=f"training {len(todo)} run(s)", unit="step", disable=not progress
+        )
+        with ctx.Pool(
+            min(processes, len(todo)), initializer=_init_worker, initargs=(counter,)
+        ) as pool:
+            pending = pool.map_async(_run_one, todo)
+            while not pending.ready():
+                pending.wait(1.0)
+                bar.n = min(counter.value, total)
+                bar.refresh()
+            pending.get()
+            bar.n = total
+            bar.close()
+    return [json.loads((s.run_dir / TRAIN_RECORD).read_text()) for s in specs]
+
+
+def load_episodes(specs: Sequence[RunSpec]) -> pd.DataFrame:
+    """Every run's per-episode training log, with ``variant`` and ``seed`` columns."""
+    frames = []
+    for s in specs:
+        df = pd.read_csv(s.run_dir / EPISODES_FILE)
+        frames.append(df.assign(variant=s.variant, seed=s.seed))
+    return pd.concat(frames, ignore_index=True)

@@ -1,0 +1,613 @@
+"""Yuan, "Mapless Navigation Using Deep-RL Algorithms": config, training and evaluation.
+
+The notebook ``notebooks/ddpg_mapless.py`` is a narrative over these calls. Sources cited in
+the fields: "Sec." / "Fig." are the paper (papers/ddpg_mapless.yaml); "code" is the authors'
+public repository (lyuheng/650project: src/ddpg_stage_1.py, src/environment.py); "Tai" is
+Tai, Paolo and Liu, IROS 2017, whose network the paper says it reuses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from roughnav.config import PaperConfig, param
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from pathlib import Path
+
+    import numpy as np
+    import pandas as pd
+
+PAPER_ID = "ddpg_mapless"
+VARIANTS = ("curriculum", "scratch")
+"""``curriculum``: stage (a) then (b), as the paper; ``scratch``: (b) only, same total steps."""
+EVAL_WORLDS = ("b", "unseen1", "unseen2")
+
+
+@dataclass(frozen=True)
+class DdpgMaplessConfig(PaperConfig):
+    """DDPG mapless navigation with a two-stage curriculum (Yuan; Tai et al. 2017)."""
+
+    seeds: tuple[int, ...] = param(
+        (0, 1, 2, 3, 4),
+        "independent training seeds",
+        "unstated in the paper (no seed or trial count); five as rliable recommends",
+        budget=True,
+    )
+    steps_stage_a: int = param(
+        100_000,
+        "training steps in stage (a), the arena without obstacles",
+        "unstated; our choice (code saves checkpoints every 10k steps up to 280k)",
+        budget=True,
+    )
+    steps_stage_b: int = param(
+        100_000,
+        "fine-tuning steps in stage (b), four cubes at the corners",
+        "unstated; our choice, same as stage (a)",
+        budget=True,
+    )
+    net_arch: tuple[int, ...] = param(
+        (512, 512, 512),
+        "hidden layers of the actor and of the critic",
+        "Tai et al. Fig. 2 (three 512-unit layers); code used 400-300 with batch norm; "
+        "quick shrinks it (a budget here, stated as a deviation)",
+        budget=True,
+    )
+    learning_rate: float = param(1e-4, "Adam learning rate, actor and critic", "code")
+    gamma: float = param(0.99, "discount factor", "code")
+    tau: float = param(0.001, "soft target-update rate", "code")
+    batch_size: int = param(64, "minibatch size", "code")
+    buffer_size: int = param(100_000, "replay buffer capacity", "code")
+    learning_starts: int = param(
+        1000, "random-policy steps before learning", "unstated; our choice (SB3 default 100)"
+    )
+    noise_sigma_start: float = param(
+        1.0, "exploration noise std at the start (normalised action units)", "code: var = 1"
+    )
+    noise_sigma_end: float = param(
+        0.1,
+        "exploration noise std at the end of training",
+        "code: x0.9999 every 5 steps after 50k steps, 0.135 at 150k",
+    )
+    noise_hold_fraction: float = param(
+        1 / 3, "share of training before the noise starts to decay", "code: 50k of 150k steps"
+    )
+    arrive_distance: float = param(0.2, "c_d, the target radius (m)", "code: training threshold")
+    eval_targets: int = param(
+        100, "targets per seed and evaluation world", "issue: at least 100 per seed", budget=True
+    )
+    fig5_targets: int = param(
+        6, "numbered targets in the Fig. 5 sequence", "Fig. 5 shows six", budget=True
+    )
+    rrt_time_limit: float = param(
+        1.0, "RRT* planning time per target (s)", "unstated; our choice", budget=True
+    )
+
+    PROFILES: ClassVar = {
+        "smoke": {
+            "seeds": (0,),
+            "steps_stage_a": 600,
+            "steps_stage_b": 600,
+            "net_arch": (32, 32),
+            "eval_targets": 5,
+            "fig5_targets": 2,
+            "rrt_time_limit": 0.2,
+        },
+        "quick": {
+            "seeds": (0, 1),
+            "steps_stage_a": 20_000,
+            "steps_stage_b": 20_000,
+            "net_arch": (256, 256),
+        },
+        "paper": {},
+    }
+    HEADLINE: ClassVar[str] = "success_unseen1"
+
+    def validate(self) -> None:
+        super().validate()
+        if not 0.0 <= self.noise_hold_fraction < 1.0:
+            raise_param("noise_hold_fraction", "must be in [0, 1)")
+        if not 0.0 < self.noise_sigma_end <= self.noise_sigma_start:
+            raise_param("noise_sigma_end", "must be in (0, noise_sigma_start]")
+        if not 0.0 < self.gamma < 1.0:
+            raise_param("gamma", "must be in (0, 1)")
+
+
+def raise_param(name: str, message: str) -> None:
+    from roughnav.config import ParameterError
+
+    raise ParameterError(name, message)
+
+
+# -- training -----------------------------------------------------------------------------------
+
+
+def run_specs(config: DdpgMaplessConfig, root: Path) -> list[Any]:
+    """One training run per (variant, seed): the curriculum and the from-scratch ablation."""
+    from roughnav.experiment import RunSpec
+
+    total = config.steps_stage_a + config.steps_stage_b
+    common = {
+        "net_arch": list(config.net_arch),
+        "learning_rate": config.learning_rate,
+        "gamma": config.gamma,
+        "tau": config.tau,
+        "batch_size": config.batch_size,
+        "buffer_size": config.buffer_size,
+        "learning_starts": config.learning_starts,
+        "noise_sigma_start": config.noise_sigma_start,
+        "noise_sigma_end": config.noise_sigma_end,
+        "noise_hold_fraction": config.noise_hold_fraction,
+        "arrive_distance": config.arrive_distance,
+        "total_steps": total,
+    }
+    stages = {
+        "curriculum": [["a", config.steps_stage_a], ["b", config.steps_stage_b]],
+        "scratch": [["b", total]],
+    }
+    return [
+        RunSpec(variant, seed, {**common, "stages": stages[variant]}, root, f"{__name__}:train")
+        for variant in VARIANTS
+        for seed in config.seeds
+    ]
+
+
+def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str, Any]:
+    """Train DDPG through ``spec.params["stages"]``; save the model and the episode log."""
+    import gymnasium as gym
+    import numpy as np
+    import pandas as pd
+    from stable_baselines3 import DDPG
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    import roughnav  # noqa: F401  (registers the envs)
+    from roughnav.agents.noise import DecayingGaussianNoise
+
+    p = spec.params
+    total = int(p["total_steps"])
+    noise = DecayingGaussianNoise(
+        2,
+        p["noise_sigma_start"],
+        p["noise_sigma_end"],
+        hold_steps=int(p["noise_hold_fraction"] * total),
+        end_steps=total,
+        seed=spec.seed,
+    )
+    rows: list[dict[str, Any]] = []
+
+    class EpisodeLog(BaseCallback):
+        def __init__(self, stage: str) -> None:
+            super().__init__()
+            self.stage, self.ret, self.reported = stage, 0.0, 0
+
+        def _on_step(self) -> bool:
+            info, done = self.locals["infos"][0], self.locals["dones"][0]
+            self.ret += float(self.locals["rewards"][0])
+            if done:
+                rows.append(
+                    {
+                        "timestep": self.num_timesteps,
+                        "stage": self.stage,
+                        "return": self.ret,
+                        "length": info["episode"]["l"] if "episode" in info else 0,
+                        "goals": info["goals_reached"],
+                        "collision": bool(info["collision"]),
+                    }
+                )
+                self.ret = 0.0
+            if self.num_timesteps - self.reported >= 250:
+                progress(self.num_timesteps - self.reported)
+                self.reported = self.num_timesteps
+            return True
+
+    model = None
+    for world, steps in p["stages"]:
+        env = gym.make("roughnav/MaplessNav-v0", world=world, arrive_distance=p["arrive_distance"])
+        if model is None:
+            model = DDPG(
+                "MlpPolicy",
+                env,
+                learning_rate=p["learning_rate"],
+                buffer_size=p["buffer_size"],
+                learning_starts=p["learning_starts"],
+                batch_size=p["batch_size"],
+                tau=p["tau"],
+                gamma=p["gamma"],
+                action_noise=noise,
+                policy_kwargs={"net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]}},
+                seed=spec.seed,
+                device="auto",
+            )
+        else:
+            model.set_env(env)
+        log = EpisodeLog(world)
+        log.reported = model.num_timesteps
+        model.learn(int(steps), callback=log, reset_num_timesteps=False)
+        progress(model.num_timesteps - log.reported)
+        env.close()
+    assert model is not None
+    model.save(out_dir / "model.zip")
+    episodes = pd.DataFrame(rows, columns=["timestep", "stage", "return", "length", "goals",
+                                           "collision"])  # fmt: skip
+    episodes.to_csv(out_dir / "episodes.csv", index=False)
+    last = episodes.tail(20)
+    return {
+        "episodes": len(episodes),
+        "device": str(model.device),
+        "final_goals_per_episode": float(np.mean(last["goals"])) if len(last) else 0.0,
+    }
+
+
+def training_curves(episodes: pd.DataFrame, window: int = 2000) -> pd.DataFrame:
+    """Per (variant, seed, step bin): mean episode return and target success rate.
+
+    Success rate is targets reached over targets attempted: an episode attempts its reached
+    targets plus the one it was heading for when it ended (collision or time-out).
+    """
+    import numpy as np
+
+    df = episodes.copy()
+    df["bin"] = (np.ceil(df["timestep"] / window) * window).astype(int)
+    grouped = df.groupby(["variant", "seed", "bin"])
+    out = grouped.agg(ret=("return", "mean"), goals=("goals", "sum"), n=("goals", "size"))
+    out["success_rate"] = out["goals"] / (out["goals"] + out["n"])
+    return out.reset_index().rename(columns={"bin": "timestep", "ret": "return"})
+
+
+# -- evaluation ---------------------------------------------------------------------------------
+
+
+def load_model(path: Path) -> Any:
+    from stable_baselines3 import DDPG
+
+    return DDPG.load(path, device="cpu")
+
+
+def make_eval_env(world: str, arrive_distance: float, layout: Any = None) -> Any:
+    """The evaluation env: no time limit (targets time out one by one instead)."""
+    from roughnav.envs.mapless import MaplessNavEnv
+
+    return MaplessNavEnv(world=world, arrive_distance=arrive_distance, layout=layout)
+
+
+def drive_targets(
+    policy: Callable[[np.ndarray], np.ndarray],
+    env: Any,
+    n_targets: int,
+    seed: int,
+    max_steps_per_target: int,
+    targets: list[tuple[float, float]] | None = None,
+) -> pd.DataFrame:
+    """Drive ``policy`` to ``n_targets`` targets in turn; one row per target.
+
+    Each target ends as ``reached`` (time and driven path length recorded), ``collision``
+    (the robot restarts from a fresh free pose) or ``timeout`` (no arrival within
+    ``max_steps_per_target`` steps; the next target is drawn from where the robot is).
+    With ``targets`` the targets are those points in order, else drawn by the env's seeded
+    generator.
+    """
+    import math
+
+    import pandas as pd
+
+    env_u = env.unwrapped
+    obs, _ = env.reset(seed=seed)
+    dt = env_u.world.control_dt
+    rows, traj = [], []
+    for k in range(n_targets):
+        if targets is not None:
+            s = env_u.robot.state()
+            env_u.goal = targets[k]
+            env_u._distance = math.hypot(targets[k][0] - s.x, targets[k][1] - s.y)
+            obs = env_u._observe(s)
+        goal = tuple(env_u.goal)
+        start = env_u.robot.state()
+        path, steps, outcome = 0.0, 0, "timeout"
+        px, py = start.x, start.y
+        points = [(px, py)]
+        while steps < max_steps_per_target:
+            obs, _, terminated, _, info = env.step(policy(obs))
+            steps += 1
+            s = env_u.robot.state()
+            path += math.hypot(s.x - px, s.y - py)
+            px, py = s.x, s.y
+            points.append((px, py))
+            if info["is_success"]:
+                outcome = "reached"
+                break
+            if terminated:
+                outcome = "collision"
+                break
+        rows.append(
+            {
+                "target": k,
+                "goal_x": goal[0],
+                "goal_y": goal[1],
+                "start_x": start.x,
+                "start_y": start.y,
+                "outcome": outcome,
+                "steps": steps,
+                "time_s": steps * dt,
+                "path_m": path,
+                "straight_m": math.hypot(goal[0] - start.x, goal[1] - start.y),
+            }
+        )
+        traj.append(points)
+        if outcome == "collision":
+            obs, _ = env.reset()
+        elif outcome == "timeout" and targets is None:
+            s = env_u.robot.state()
+            env_u.goal = env_u._sample_goal(env_u.np_random, s.x, s.y)
+            env_u._distance = math.hypot(env_u.goal[0] - s.x, env_u.goal[1] - s.y)
+            obs = env_u._observe(s)
+    table = pd.DataFrame(rows)
+    table.attrs["trajectories"] = traj
+    return table
+
+
+def policy_of(model: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """The deterministic actor of an SB3 model as a plain function."""
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        action, _ = model.predict(obs, deterministic=True)
+        return action
+
+    return act
+
+
+def target_metrics(targets: pd.DataFrame) -> dict[str, float]:
+    """Rates of the three outcomes, and mean time and path length over reached targets."""
+    reached = targets[targets["outcome"] == "reached"]
+    return {
+        "success": float((targets["outcome"] == "reached").mean()),
+        "collision": float((targets["outcome"] == "collision").mean()),
+        "timeout": float((targets["outcome"] == "timeout").mean()),
+        "time_s": float(reached["time_s"].mean()) if len(reached) else float("nan"),
+        "path_m": float(reached["path_m"].mean()) if len(reached) else float("nan"),
+        "targets": len(targets),
+    }
+
+
+def evaluate(
+    model_path: Path,
+    world: str,
+    n_targets: int,
+    seed: int,
+    arrive_distance: float = 0.2,
+    max_steps_per_target: int = 250,
+) -> dict[str, float]:
+    """Metrics of a saved agent on ``world`` over ``n_targets`` fresh targets (``seed``)."""
+    env = make_eval_env(world, arrive_distance)
+    try:
+        model = load_model(model_path)
+        table = drive_targets(policy_of(model), env, n_targets, seed, max_steps_per_target)
+    finally:
+        env.close()
+    return target_metrics(table)
+
+
+def evaluate_cli(
+    profile: str, env: str, episodes: int, seed: int, agent: str | None = None
+) -> dict[str, Any]:
+    """``roughnav evaluate ddpg_mapless``: every saved seed of ``agent`` (default curriculum)."""
+    from roughnav.config import ParameterError
+    from roughnav.paths import RESULTS_DIR
+
+    variant = agent or "curriculum"
+    if variant not in VARIANTS:
+        raise ParameterError("agent", f"unknown {variant!r}; allowed: {', '.join(VARIANTS)}")
+    worlds = ("a", *EVAL_WORLDS, "moving")
+    if env not in worlds:
+        raise ParameterError("env", f"unknown {env!r}; allowed: {', '.join(worlds)}")
+    folder = RESULTS_DIR / PAPER_ID / profile / "agents" / variant
+    models = sorted(folder.glob("seed*/model.zip"))
+    if not models:
+        raise ParameterError("profile", f"no saved agents in {folder}; run the notebook first")
+    per_seed = {m.parent.name: evaluate(m, env, episodes, seed) for m in models}
+    return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
+            "targets_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
+
+
+def evaluate_runs(
+    config: DdpgMaplessConfig, specs: list[Any], worlds: tuple[str, ...] = EVAL_WORLDS
+) -> pd.DataFrame:
+    """Per (variant, seed, world): the target metrics over ``config.eval_targets`` targets.
+
+    Evaluation seeds are disjoint from training seeds (10_000 + training seed), so every
+    start and target is fresh.
+    """
+    import pandas as pd
+    from tqdm.auto import tqdm
+
+    rows = []
+    for spec in tqdm(specs, desc="evaluating", unit="agent"):
+        for world in worlds:
+            metrics = evaluate(
+                spec.run_dir / "model.zip",
+                world,
+                config.eval_targets,
+                10_000 + spec.seed,
+                config.arrive_distance,
+            )
+            rows.append({"variant": spec.variant, "seed": spec.seed, "world": world, **metrics})
+    return pd.DataFrame(rows)
+
+
+METRICS = ("success", "collision", "timeout", "time_s", "path_m")
+
+
+def aggregate(per_seed: pd.DataFrame, by: tuple[str, ...] = ("variant", "world")) -> pd.DataFrame:
+    """IQM over seeds with a 95 % stratified-bootstrap CI for every metric."""
+    import pandas as pd
+
+    from roughnav.evaluation import interval_estimate
+
+    rows = []
+    for key, group in per_seed.groupby(list(by), sort=False):
+        row = dict(zip(by, key, strict=True))
+        for metric in METRICS:
+            values = group[metric].dropna().to_numpy()
+            if len(values) == 0:  # e.g. no target reached, so no time or path length
+                row[metric], row[f"{metric}_ci"] = float("nan"), "n/a"
+                continue
+            est = interval_estimate(values, metric="iqm")
+            row[metric] = est.value
+            row[f"{metric}_ci"] = f"[{est.low:.3g}, {est.high:.3g}]"
+        row["seeds"] = group["seed"].nunique()
+        row["targets_per_seed"] = int(group["targets"].iloc[0])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) -> dict[str, Any]:
+    """The same numbered targets in unseen env 1, driven by DDPG and by RRT* + pure pursuit."""
+    import numpy as np
+
+    from roughnav.agents.planners import PurePursuit, plan_and_follow_sequence
+    from roughnav.envs.mapless import COLLISION_RANGE, OMEGA_MAX, V_MAX
+
+    env = make_eval_env("unseen1", config.arrive_distance)
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    s = env.robot.state()
+    targets: list[tuple[float, float]] = []
+    previous = (s.x, s.y)
+    while len(targets) < config.fig5_targets:  # each target at least 1.5 m from the last
+        target = env.arena.sample_free(rng, 0.35)
+        if np.hypot(target[0] - previous[0], target[1] - previous[1]) >= 1.5:
+            targets.append(target)
+            previous = target
+    ddpg = drive_targets(
+        policy_of(load_model(model_path)), env, len(targets), seed, 500, targets=targets
+    )
+    env.reset(seed=seed)
+    rrt = plan_and_follow_sequence(
+        env,
+        targets,
+        seed=seed,
+        clearance=COLLISION_RANGE + 0.05,
+        controller=PurePursuit(v_max=V_MAX, omega_max=OMEGA_MAX, goal_tolerance=0.15),
+        time_limit=config.rrt_time_limit,
+    )
+    layout = env.arena.layout
+    env.close()
+    return {"targets": np.array(targets), "ddpg": ddpg, "rrt": rrt, "layout": layout}
+
+
+def fig5_table(result: dict[str, Any]) -> pd.DataFrame:
+    """Per target: driven path length of DDPG and of RRT*, their ratio, and the outcomes."""
+    import pandas as pd
+
+    rows = []
+    for k, (d, r) in enumerate(zip(result["ddpg"].to_dict("records"), result["rrt"],
+                                   strict=True), 1):  # fmt: skip
+        rows.append(
+            {
+                "target": k,
+                "ddpg_outcome": d["outcome"],
+                "ddpg_path_m": d["path_m"],
+                "rrt_outcome": "reached" if r["reached"] else "failed",
+                "rrt_planned_m": r["planned_length"],
+                "rrt_driven_m": r["driven_length"],
+                "ratio_ddpg_over_rrt": d["path_m"] / r["driven_length"]
+                if r["reached"] and d["outcome"] == "reached" and r["driven_length"] > 0
+                else float("nan"),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def probe_layouts() -> dict[str, Any]:
+    """Fig. 6 probes: nothing, a static cube, and a cube crossing at 0.2 m/s, each ahead of a
+    robot driving from (-1.5, 0) to (1.5, 0)."""
+    from roughnav.envs.mapless import ARENA_SIZE, MOVING_SPEED
+    from roughnav.sim.arenas import Layout, MovingObstacle, Obstacle
+
+    cube = Obstacle.box(0.3, 0.0, (0.4, 0.4, 0.4))
+    crossing = MovingObstacle(
+        Obstacle.box(0.3, -0.9, (0.4, 0.4, 0.4)),
+        waypoints=((0.3, -0.9), (0.3, 1.5)),
+        speed=MOVING_SPEED,
+        mode="pingpong",
+    )
+    return {
+        "none": Layout(ARENA_SIZE, ARENA_SIZE),
+        "static": Layout(ARENA_SIZE, ARENA_SIZE, obstacles=(cube,)),
+        "moving": Layout(ARENA_SIZE, ARENA_SIZE, moving=(crossing,)),
+    }
+
+
+def fig6_probe(config: DdpgMaplessConfig, model_path: Path, steps: int = 80) -> pd.DataFrame:
+    """Commanded v and omega over time in each probe, same start, goal and policy."""
+    import math
+
+    import pandas as pd
+
+    from roughnav.envs.mapless import OMEGA_MAX, V_MAX
+
+    policy = policy_of(load_model(model_path))
+    rows = []
+    for name, layout in probe_layouts().items():
+        env = make_eval_env("a", config.arrive_distance, layout=layout)
+        env.reset(seed=0)
+        env.robot.reset(-1.5, 0.0, 0.0)
+        env.goal = (1.5, 0.0)
+        env._distance = 3.0
+        obs = env._observe(env.robot.state())
+        for t in range(steps):
+            action = policy(obs)
+            obs, _, terminated, _, info = env.step(action)
+            s = env.robot.state()
+            rows.append(
+                {
+                    "probe": name,
+                    "t_s": (t + 1) * env.world.control_dt,
+                    "a_v": float(action[0]),
+                    "a_omega": float(action[1]),
+                    "v": 0.5 * (float(action[0]) + 1.0) * V_MAX,
+                    "omega": float(action[1]) * OMEGA_MAX,
+                    "x": s.x,
+                    "y": s.y,
+                    "collision": info["collision"],
+                    "reached": info["is_success"],
+                }
+            )
+            if terminated or info["is_success"] or math.hypot(s.x - 1.5, s.y) < 0.2:
+                break
+        env.close()
+    return pd.DataFrame(rows)
+
+
+def reaction_times(probe: pd.DataFrame, threshold: float = 0.1) -> dict[str, float]:
+    """First time each obstacle probe's action departs from the obstacle-free run's action by
+    more than ``threshold`` (normalised units) in either component; inf if it never does."""
+    import numpy as np
+
+    base = probe[probe["probe"] == "none"].set_index("t_s")[["a_v", "a_omega"]]
+    out = {}
+    for name in ("static", "moving"):
+        run = probe[probe["probe"] == name].set_index("t_s")[["a_v", "a_omega"]]
+        common = run.index.intersection(base.index)
+        diff = (run.loc[common] - base.loc[common]).abs().max(axis=1)
+        hits = diff[diff > threshold]
+        out[name] = float(hits.index[0]) if len(hits) else float(np.inf)
+    return out
+
+
+def episode_frames(model_path: Path, world: str, seed: int, steps: int) -> list[np.ndarray]:
+    """Top-down frames of one episode of the agent (for a GIF)."""
+    from roughnav.envs.mapless import MaplessNavEnv
+
+    env = MaplessNavEnv(world=world, render_mode="rgb_array")
+    policy = policy_of(load_model(model_path))
+    obs, _ = env.reset(seed=seed)
+    frames = []
+    for _ in range(steps):
+        obs, _, terminated, _, _ = env.step(policy(obs))
+        frames.append(env.render())
+        if terminated:
+            break
+    env.close()
+    return frames
