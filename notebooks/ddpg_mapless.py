@@ -79,14 +79,20 @@ pd.DataFrame(config.describe()).assign(value=[getattr(config, f) for f in config
 #    paper's sigmoid. The critic concatenates state and action at its input (SB3), where Tai
 #    et al. merge the action at the second layer.
 # 4. **Network size.** `paper` uses Tai et al.'s three 512-unit layers (the authors' code used
-#    400-300 with batch norm); `quick` uses 256-256 and `smoke` 32-32 to fit the CPU budget.
-# 5. **Budgets.** The paper gives no step counts, seeds or trial counts. `quick` trains
-#    20k + 20k steps on 2 seeds; `paper` 100k + 100k on 5 seeds.
+#    400-300 with batch norm); `quick` uses 64-64 and `smoke` 32-32 to fit the CPU budget:
+#    on a CPU the gradient steps, not the simulator, bound the training speed.
+# 5. **Budgets and learner settings.** The paper gives no step counts, seeds or trial counts.
+#    `paper` trains 100k + 100k steps on 5 seeds with the authors' code's learner settings
+#    (Adam 1e-4, τ = 0.001, exploration std 1 decayed after the first third). `quick` trains
+#    10k + 40k steps on 2 seeds and, because a 4× shorter run with the authors' settings
+#    learns too little to evaluate, uses SB3's defaults Adam 1e-3 and τ = 0.005 with
+#    exploration std 0.5. The task — env, reward, observation, action — is the same.
 # 6. **Worlds.** The paper shows its unseen worlds only in pictures: ours are drawn once from
 #    fixed seeds (5 mixed obstacles in unseen 1; 8 with narrower gaps in unseen 2). The
 #    authors' code samples targets in ±3.6 m (an 8 × 8 m world); we follow the text's 4 × 4 m.
 # 7. **Episodes.** 250 steps, as in the authors' training loop; a reached target respawns
-#    without ending the episode. Evaluation counts targets: each has 250 steps to be reached.
+#    without ending the episode. Evaluation counts targets: each has 250 steps to be reached,
+#    within 0.5 m — the authors' code's testing radius (0.2 m while training).
 
 # %% [markdown]
 # ## 2. Train: the curriculum (a → b) and, as an ablation, (b) from scratch
@@ -143,7 +149,7 @@ table
 best = next(s for s in specs if s.variant == "curriculum")
 fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
 for ax, world in zip(axes, dm.EVAL_WORLDS, strict=True):
-    env = dm.make_eval_env(world, config.arrive_distance)
+    env = dm.make_eval_env(world, config.eval_arrive_distance)
     run = dm.drive_targets(dm.policy_of(dm.load_model(best.run_dir / "model.zip")), env, 5, 7, 250)
     draw_layout(ax, env.arena.layout)
     for points, row in zip(run.attrs["trajectories"], run.to_dict("records"), strict=True):

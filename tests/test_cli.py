@@ -21,10 +21,10 @@ def run_cli(*args, cwd=None):
     ("args", "message"),
     [
         (["--profile", "nope"], "profile: unknown profile 'nope'; allowed: smoke, quick, paper"),
-        (["--papers", "nope"], "papers: unknown paper 'nope'; allowed: example_rollout"),
+        (["--papers", "nope"], "papers: unknown paper 'nope'; allowed: ddpg_mapless"),
         (["-p", "gama=0.9"], "gama: unknown parameter; allowed:"),
-        (["-p", "episodes=0"], "episodes: must be a positive number, got 0"),
-        (["-p", "episodes=-5"], "episodes: must be a positive number, got -5"),
+        (["-p", "eval_targets=0"], "eval_targets: must be a positive number, got 0"),
+        (["-p", "steps_stage_a=-5"], "steps_stage_a: must be a positive number, got -5"),
     ],
 )
 def test_bad_parameters_exit_2_quickly_and_write_nothing(tmp_path, args, message):
@@ -47,6 +47,6 @@ def test_bad_seeds_exit_2(tmp_path, capsys):
 def test_list_shows_papers_and_result_state(capsys):
     assert main(["list"]) == 0
     out = capsys.readouterr().out
-    assert "example_rollout" in out
-    assert "notebooks/example_rollout.ipynb" in out
+    assert "ddpg_mapless" in out
+    assert "notebooks/ddpg_mapless.ipynb" in out
     assert "smoke:" in out and "quick:" in out and "paper:" in out

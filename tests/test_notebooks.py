@@ -21,13 +21,13 @@ def test_every_registered_paper_has_a_notebook_pair():
 
 @pytest.fixture
 def copy(tmp_path):
-    shutil.copy(NOTEBOOKS_DIR / "example_rollout.py", tmp_path)
-    shutil.copy(NOTEBOOKS_DIR / "example_rollout.ipynb", tmp_path)
+    shutil.copy(NOTEBOOKS_DIR / "ddpg_mapless.py", tmp_path)
+    shutil.copy(NOTEBOOKS_DIR / "ddpg_mapless.ipynb", tmp_path)
     return tmp_path
 
 
 def test_check_catches_stored_outputs(copy):
-    nb_path = copy / "example_rollout.ipynb"
+    nb_path = copy / "ddpg_mapless.ipynb"
     nb = nbformat.read(nb_path, as_version=4)
     code = next(c for c in nb.cells if c.cell_type == "code")
     code.outputs = [nbformat.v4.new_output("stream", name="stdout", text="hi")]
@@ -36,7 +36,7 @@ def test_check_catches_stored_outputs(copy):
 
 
 def test_check_catches_a_pair_that_disagrees(copy):
-    py = copy / "example_rollout.py"
+    py = copy / "ddpg_mapless.py"
     py.write_text(py.read_text() + "\n# %%\nprint('edited only in the py file')\n")
     assert any("disagree" in p for p in notebooks.check(copy))
     notebooks.sync(copy)
@@ -44,8 +44,8 @@ def test_check_catches_a_pair_that_disagrees(copy):
 
 
 def test_check_catches_a_missing_pair(copy):
-    (copy / "example_rollout.py").unlink()
-    assert any("no paired example_rollout.py" in p for p in notebooks.check(copy))
+    (copy / "ddpg_mapless.py").unlink()
+    assert any("no paired ddpg_mapless.py" in p for p in notebooks.check(copy))
 
 
 def test_parameters_cell_is_tagged_and_documented():

@@ -34,7 +34,7 @@ def interrupted_executor(job, out_dir, progress):
 
 @pytest.fixture
 def job(tmp_path):
-    return runner.plan(["example_rollout"], "smoke", results_dir=tmp_path)[0]
+    return runner.plan(["ddpg_mapless"], "smoke", results_dir=tmp_path)[0]
 
 
 def test_run_json_records_how_the_result_was_made(job):
@@ -43,8 +43,8 @@ def test_run_json_records_how_the_result_was_made(job):
     assert outcome.status == "done"
     record = json.loads((job.out_dir / "run.json").read_text())
     assert record["status"] == "complete"
-    assert record["paper_id"] == "example_rollout" and record["profile"] == "smoke"
-    assert record["parameters"]["episodes"] == job.config.episodes
+    assert record["paper_id"] == "ddpg_mapless" and record["profile"] == "smoke"
+    assert record["parameters"]["eval_targets"] == job.config.eval_targets
     assert record["seeds"] == list(job.config.seeds)
     assert set(record["git"]) == {"commit", "dirty"}
     assert record["environment_lock_sha256"] == records.sha256_file(records.LOCK_FILE)
@@ -71,7 +71,7 @@ def test_up_to_date_results_are_skipped_and_force_reruns(job):
 def test_changed_parameters_make_results_stale(job, tmp_path):
     calls = []
     runner.reproduce([job], executor=fake_executor(calls), echo=lambda s: None)
-    other = runner.plan(["example_rollout"], "smoke", seeds=[7], results_dir=tmp_path)[0]
+    other = runner.plan(["ddpg_mapless"], "smoke", seeds=[7], results_dir=tmp_path)[0]
     assert runner.folder_status(other) == "stale"
     runner.reproduce([other], executor=fake_executor(calls), echo=lambda s: None)
     assert len(calls) == 2
@@ -109,8 +109,8 @@ def test_failure_keeps_previous_complete_results_and_moves_partial_aside(job):
 
 
 def test_other_papers_still_run_after_a_failure(tmp_path):
-    jobs = runner.plan(["example_rollout"], "smoke", results_dir=tmp_path)
-    jobs += runner.plan(["example_rollout"], "quick", results_dir=tmp_path)
+    jobs = runner.plan(["ddpg_mapless"], "smoke", results_dir=tmp_path)
+    jobs += runner.plan(["ddpg_mapless"], "quick", results_dir=tmp_path)
     calls = []
     good = fake_executor(calls)
 
@@ -160,6 +160,6 @@ def test_leftovers_are_cleaned_even_when_the_result_is_skipped(job):
 def test_summary_rows_show_headline_and_wall_time(job):
     outcomes = runner.reproduce([job], executor=fake_executor([]), echo=lambda s: None)
     [row] = runner.summary_rows(outcomes)
-    assert row["paper"] == "example_rollout" and row["status"] == "done"
+    assert row["paper"] == "ddpg_mapless" and row["status"] == "done"
     assert row["headline"] == "mean_return = 21.5 [20, 23]"
     assert row["wall time"].endswith(" s")

@@ -15,7 +15,6 @@ import yaml
 
 from roughnav.config import PROFILES, PaperConfig, ParameterError
 from roughnav.papers.ddpg_mapless import DdpgMaplessConfig
-from roughnav.papers.example_rollout import ExampleRolloutConfig
 from roughnav.paths import NOTEBOOKS_DIR, PAPER_FACTS_DIR
 
 
@@ -55,11 +54,6 @@ REGISTRY: Mapping[str, Paper] = {
             "Yuan: DDPG mapless navigation with a curriculum and an RRT* baseline",
             DdpgMaplessConfig,
             "roughnav.papers.ddpg_mapless:evaluate_cli",
-        ),
-        Paper(
-            "example_rollout",
-            "Runner example: a random policy on a gymnasium toy env",
-            ExampleRolloutConfig,
         ),
     )
 }

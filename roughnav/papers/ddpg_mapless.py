@@ -55,16 +55,30 @@ class DdpgMaplessConfig(PaperConfig):
         "quick shrinks it (a budget here, stated as a deviation)",
         budget=True,
     )
-    learning_rate: float = param(1e-4, "Adam learning rate, actor and critic", "code")
+    learning_rate: float = param(
+        1e-4,
+        "Adam learning rate, actor and critic",
+        "code; quick raises it to 1e-3 (SB3's default) to learn in a 5x shorter run, a stated "
+        "deviation",
+        budget=True,
+    )
     gamma: float = param(0.99, "discount factor", "code")
-    tau: float = param(0.001, "soft target-update rate", "code")
+    tau: float = param(
+        0.001,
+        "soft target-update rate",
+        "code; quick uses 0.005 (SB3's default) with the shorter run, a stated deviation",
+        budget=True,
+    )
     batch_size: int = param(64, "minibatch size", "code")
     buffer_size: int = param(100_000, "replay buffer capacity", "code")
     learning_starts: int = param(
         1000, "random-policy steps before learning", "unstated; our choice (SB3 default 100)"
     )
     noise_sigma_start: float = param(
-        1.0, "exploration noise std at the start (normalised action units)", "code: var = 1"
+        1.0,
+        "exploration noise std at the start (normalised action units)",
+        "code: var = 1; quick starts at 0.5, a stated deviation",
+        budget=True,
     )
     noise_sigma_end: float = param(
         0.1,
@@ -74,7 +88,14 @@ class DdpgMaplessConfig(PaperConfig):
     noise_hold_fraction: float = param(
         1 / 3, "share of training before the noise starts to decay", "code: 50k of 150k steps"
     )
-    arrive_distance: float = param(0.2, "c_d, the target radius (m)", "code: training threshold")
+    arrive_distance: float = param(
+        0.2, "c_d, the target radius while training (m)", "code: training threshold"
+    )
+    eval_arrive_distance: float = param(
+        0.5,
+        "the target radius when evaluating (m)",
+        "code: environment.py sets threshold_arrive = 0.5 when not training",
+    )
     eval_targets: int = param(
         100, "targets per seed and evaluation world", "issue: at least 100 per seed", budget=True
     )
@@ -88,6 +109,9 @@ class DdpgMaplessConfig(PaperConfig):
     PROFILES: ClassVar = {
         "smoke": {
             "seeds": (0,),
+            "learning_rate": 1e-3,
+            "tau": 0.005,
+            "noise_sigma_start": 0.5,
             "steps_stage_a": 600,
             "steps_stage_b": 600,
             "net_arch": (32, 32),
@@ -97,9 +121,12 @@ class DdpgMaplessConfig(PaperConfig):
         },
         "quick": {
             "seeds": (0, 1),
-            "steps_stage_a": 20_000,
-            "steps_stage_b": 20_000,
-            "net_arch": (256, 256),
+            "steps_stage_a": 10_000,
+            "steps_stage_b": 40_000,
+            "net_arch": (64, 64),
+            "learning_rate": 1e-3,
+            "tau": 0.005,
+            "noise_sigma_start": 0.5,
         },
         "paper": {},
     }
@@ -375,7 +402,7 @@ def evaluate(
     world: str,
     n_targets: int,
     seed: int,
-    arrive_distance: float = 0.2,
+    arrive_distance: float = 0.5,
     max_steps_per_target: int = 250,
 ) -> dict[str, float]:
     """Metrics of a saved agent on ``world`` over ``n_targets`` fresh targets (``seed``)."""
@@ -429,7 +456,7 @@ def evaluate_runs(
                 world,
                 config.eval_targets,
                 10_000 + spec.seed,
-                config.arrive_distance,
+                config.eval_arrive_distance,
             )
             rows.append({"variant": spec.variant, "seed": spec.seed, "world": world, **metrics})
     return pd.DataFrame(rows)
@@ -468,7 +495,7 @@ def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) ->
     from roughnav.agents.planners import PurePursuit, plan_and_follow_sequence
     from roughnav.envs.mapless import COLLISION_RANGE, OMEGA_MAX, V_MAX
 
-    env = make_eval_env("unseen1", config.arrive_distance)
+    env = make_eval_env("unseen1", config.eval_arrive_distance)
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     s = env.robot.state()
@@ -550,7 +577,7 @@ def fig6_probe(config: DdpgMaplessConfig, model_path: Path, steps: int = 80) -> 
     policy = policy_of(load_model(model_path))
     rows = []
     for name, layout in probe_layouts().items():
-        env = make_eval_env("a", config.arrive_distance, layout=layout)
+        env = make_eval_env("a", config.eval_arrive_distance, layout=layout)
         env.reset(seed=0)
         env.robot.reset(-1.5, 0.0, 0.0)
         env.goal = (1.5, 0.0)

@@ -1,0 +1,175 @@
+"""ddpg_mapless: the paper's reward, the 14-D observation, evaluation, the CLI."""
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import roughnav  # noqa: F401
+from roughnav.envs.mapless import (
+    COLLISION_RANGE,
+    RANGE_NORMALISATION,
+    MaplessNavEnv,
+    TaiReward,
+)
+from roughnav.envs.rewards import StepContext
+from roughnav.experiment import RunSpec
+from roughnav.papers import ddpg_mapless as dm
+
+
+def ctx(**kw):
+    base = dict(distance=1.0, prev_distance=1.0, heading_error=0.0, min_range=1.0, clearance=1.0,
+                reached=False, collided=False, flipped=False, v=0.25, omega=0.0, v_max=0.5,
+                omega_max=0.5, dt=0.1)  # fmt: skip
+    base.update(kw)
+    return StepContext(**base)
+
+
+def test_reward_hand_computed_cases():
+    r = TaiReward()
+    # 500 (d_{t-1} - d_t): 4 cm closer is +20, 2 cm further is -10
+    assert r(ctx(prev_distance=1.00, distance=0.96)) == pytest.approx(
+        {"arrive": 0.0, "collision": 0.0, "progress": 20.0}
+    )
+    assert sum(r(ctx(prev_distance=1.00, distance=1.02)).values()) == pytest.approx(-10.0)
+    assert r(ctx(reached=True, distance=0.1, prev_distance=0.15))["arrive"] == 120.0
+    assert sum(r(ctx(reached=True, distance=0.1, prev_distance=0.15)).values()) == 120.0
+    assert sum(r(ctx(collided=True, distance=0.9, prev_distance=1.0)).values()) == -100.0
+
+
+def test_observation_layout_is_14_normalised_values():
+    env = MaplessNavEnv(world="b")
+    obs, _ = env.reset(seed=4)
+    assert obs.shape == (14,) and env.observation_space.shape == (14,)
+    assert np.all(obs[:10] >= 0.0) and np.all(obs[:10] <= 1.0)
+    # the ten beams span the front 180 degrees, beam 0 to the right
+    np.testing.assert_allclose(env.lidar.angles[[0, -1]], [-math.pi / 2, math.pi / 2])
+    # a wall straight ahead at a known distance reads (distance - 0) / 3.5 on the middle beams
+    env.robot.reset(1.0, -1.0, 0.0)  # facing +x, the wall at x = 2 is 1 m ahead
+    env.goal = (-1.5, -1.5)
+    obs = env._observe(env.robot.state())
+    front = obs[4:6]  # beams at -10 and +10 degrees
+    np.testing.assert_allclose(front, 1.0 / math.cos(math.radians(10)) / RANGE_NORMALISATION,
+                               rtol=1e-3)  # fmt: skip
+    s = env.robot.state()
+    d = math.hypot(-1.5 - s.x, -1.5 - s.y)
+    assert obs[10] == pytest.approx(d / env.distance_scale, abs=1e-6)
+    bearing = math.atan2(-1.5 - s.y, -1.5 - s.x)
+    assert obs[11] == pytest.approx(bearing / math.pi, abs=1e-6)
+    env.close()
+
+
+def test_action_maps_to_paper_velocity_limits():
+    env = MaplessNavEnv(world="a")
+    env.reset(seed=0)
+    env.robot.reset(0.0, 0.0, 0.0)
+    env.step(np.array([1.0, 1.0]))  # full speed, full left turn
+    s = env.robot.state()
+    assert s.v == pytest.approx(0.5) and s.omega == pytest.approx(0.5)
+    env.step(np.array([-1.0, -1.0]))  # stop, full right turn: never reverses
+    s = env.robot.state()
+    assert s.v == pytest.approx(0.0) and s.omega == pytest.approx(-0.5)
+    env.close()
+
+
+def test_collision_is_min_range_below_c_o():
+    env = MaplessNavEnv(world="a")
+    env.reset(seed=0)
+    # 0.21 m from the wall at x = 2: free; the next step at 0.5 m/s (5 cm) crosses 0.2 m
+    env.robot.reset(2.0 - COLLISION_RANGE - 0.01, 0.0, 0.0)
+    env.goal = (-1.5, 0.0)
+    _, reward, terminated, _, info = env.step(np.array([1.0, 0.0]))
+    assert terminated and info["collision"] and reward == -100.0
+    env.close()
+
+
+def test_registered_id_and_worlds():
+    for world in ("a", "b", "unseen1", "unseen2", "moving"):
+        env = gym.make("roughnav/MaplessNav-v0", world=world)
+        env.reset(seed=0)
+        assert env.spec.max_episode_steps == 250
+        env.close()
+    with pytest.raises(ValueError, match="world: unknown 'c'"):
+        MaplessNavEnv(world="c")
+
+
+def test_unseen_worlds_are_fixed_whatever_the_episode_seed():
+    a, b = MaplessNavEnv(world="unseen1"), MaplessNavEnv(world="unseen1")
+    a.reset(seed=1)
+    b.reset(seed=2)
+    assert a.arena.layout == b.arena.layout
+    assert len(a.arena.layout.obstacles) == 5
+    a.close()
+    b.close()
+
+
+@pytest.fixture(scope="module")
+def tiny_agent(tmp_path_factory):
+    root = tmp_path_factory.mktemp("agents")
+    config = dm.DdpgMaplessConfig.for_profile("smoke")
+    spec = next(s for s in dm.run_specs(config, root) if s.variant == "curriculum")
+    out = root / "trained"
+    out.mkdir()
+    steps = []
+    summary = dm.train(spec, out, steps.append)
+    return out / "model.zip", summary, sum(steps), config
+
+
+def test_training_saves_model_and_episode_log(tiny_agent):
+    model_path, summary, steps, config = tiny_agent
+    assert model_path.exists()
+    assert steps == config.steps_stage_a + config.steps_stage_b
+    episodes = (model_path.parent / "episodes.csv").read_text().splitlines()
+    assert episodes[0] == "timestep,stage,return,length,goals,collision"
+    assert summary["episodes"] == len(episodes) - 1
+
+
+def test_evaluation_counts_every_target_once(tiny_agent):
+    model_path, *_ = tiny_agent
+    metrics = dm.evaluate(model_path, "unseen1", n_targets=7, seed=3)
+    assert metrics["targets"] == 7
+    assert metrics["success"] + metrics["collision"] + metrics["timeout"] == pytest.approx(1.0)
+    again = dm.evaluate(model_path, "unseen1", n_targets=7, seed=3)
+    assert again == pytest.approx(metrics, nan_ok=True)
+
+
+def test_run_specs_cover_curriculum_and_ablation_with_equal_budgets():
+    config = dm.DdpgMaplessConfig.for_profile("quick")
+    specs = dm.run_specs(config, Path("/tmp/x"))
+    assert {(s.variant, s.seed) for s in specs} == {
+        (v, s) for v in ("curriculum", "scratch") for s in config.seeds
+    }
+    totals = {s.variant: sum(n for _, n in s.params["stages"]) for s in specs}
+    assert totals["curriculum"] == totals["scratch"]
+    assert isinstance(specs[0], RunSpec)
+
+
+def test_reaction_times_from_known_traces():
+    import pandas as pd
+
+    t = np.arange(1, 6) * 0.1
+    none = pd.DataFrame({"probe": "none", "t_s": t, "a_v": 1.0, "a_omega": 0.0})
+    static = none.assign(probe="static", a_omega=[0, 0, 0, 0.5, 0.5])
+    moving = none.assign(probe="moving", a_omega=[0, 0.3, 0.3, 0.3, 0.3])
+    out = dm.reaction_times(pd.concat([none, static, moving]))
+    assert out == pytest.approx({"static": 0.4, "moving": 0.2})
+
+
+def test_evaluate_cli_without_saved_agents_exits_2(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "roughnav", "evaluate", "ddpg_mapless", "--profile", "paper",
+         "--env", "unseen1", "--episodes", "3", "--json"],
+        capture_output=True, text=True,
+        env={"PATH": "/usr/bin:/bin", "ROUGHNAV_ROOT": str(tmp_path)},
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert "profile: no saved agents" in proc.stderr
+    bad = subprocess.run(
+        [sys.executable, "-m", "roughnav", "evaluate", "ddpg_mapless", "--env", "nope"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert bad.returncode == 2 and "env: unknown 'nope'" in bad.stderr
