@@ -164,9 +164,9 @@ save_figure(fig, out, "fig4_worlds_trajectories")
 # %% [markdown]
 # ## 4. Fig. 5 analogue: DDPG against RRT* on the same numbered targets
 #
-# RRT* (OMPL) knows the map: it plans from the robot to each target in turn with the robot's
-# collision radius plus 5 cm, and a pure-pursuit controller with the same speed limits
-# drives the path.
+# RRT* (OMPL) knows the map: it plans from the robot to each target in turn, keeping the
+# collision range c_o plus 10 cm from obstacles, and a pure-pursuit controller with the same
+# speed limits drives the path. Both count a target as reached within the same 0.5 m.
 
 # %%
 fig5 = dm.fig5_sequence(config, best.run_dir / "model.zip")

@@ -11,6 +11,7 @@ a single progress bar in the parent counts their environment steps.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import multiprocessing as mp
 import os
@@ -23,7 +24,7 @@ from typing import Any
 
 import pandas as pd
 
-from roughnav.records import remove_stale_temporaries
+from roughnav.records import inputs_fingerprint, remove_stale_temporaries, source_files
 
 TRAIN_RECORD = "train.json"
 EPISODES_FILE = "episodes.csv"
@@ -52,8 +53,18 @@ class RunSpec:
         return self.root / self.variant / f"seed{self.seed}"
 
     def spec_hash(self) -> str:
-        payload = {"variant": self.variant, "seed": self.seed, "params": dict(self.params)}
-        payload["trainer"] = self.trainer
+        """Fingerprint of what the run depends on: its parameters and seed, the trainer's
+        source, and the sources of everything it simulates or learns with (roughnav.sim,
+        roughnav.envs, roughnav.agents, this module). Plots and evaluation code are not in
+        it, so changing them does not retrain."""
+        payload = {
+            "variant": self.variant,
+            "seed": self.seed,
+            "params": dict(self.params),
+            "trainer": self.trainer,
+            "trainer_source": inspect.getsource(_resolve(self.trainer)),
+            "code": training_code_fingerprint(),
+        }
         text = json.dumps(payload, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -63,6 +74,16 @@ class RunSpec:
         except (OSError, ValueError):
             return False
         return record.get("spec_hash") == self.spec_hash() and (self.run_dir / MODEL_FILE).exists()
+
+
+def training_code_fingerprint() -> str:
+    """sha256 of the sources a trained agent depends on."""
+    files = [
+        p
+        for p in source_files()
+        if p.parent.name in ("sim", "envs", "agents") or p.name == "experiment.py"
+    ]
+    return inputs_fingerprint(files, {})
 
 
 def _resolve(trainer: str) -> Callable[..., dict[str, Any]]:

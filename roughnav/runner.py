@@ -35,6 +35,10 @@ from roughnav.records import (
 from roughnav.results import METRICS_FILE
 
 KERNEL_NAME = "python3"
+REUSABLE = "agents"
+"""Subfolder of a results folder carried into the next run of the same job, so that trained
+agents whose training inputs are unchanged are loaded instead of trained again
+(see :class:`roughnav.experiment.RunSpec`)."""
 
 
 @dataclass(frozen=True)
@@ -153,6 +157,9 @@ def execute(
     failed = job.out_dir.parent / f".{job.profile}.failed"
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
+    reusable = job.out_dir / REUSABLE
+    if reusable.is_dir():  # trained agents; the notebook reuses those whose spec still matches
+        shutil.copytree(reusable, tmp / REUSABLE)
     fingerprint = job.fingerprint()
     started, t0 = now(), time.perf_counter()
     try:

@@ -163,3 +163,17 @@ def test_summary_rows_show_headline_and_wall_time(job):
     assert row["paper"] == "ddpg_mapless" and row["status"] == "done"
     assert row["headline"] == "mean_return = 21.5 [20, 23]"
     assert row["wall time"].endswith(" s")
+
+
+def test_trained_agents_are_carried_into_the_next_run(job):
+    runner.reproduce([job], executor=fake_executor([]), echo=lambda s: None)
+    (job.out_dir / "agents" / "curriculum").mkdir(parents=True)
+    (job.out_dir / "agents" / "curriculum" / "model.zip").write_text("weights")
+    seen = []
+
+    def executor(job_, out_dir, progress):
+        seen.append((out_dir / "agents" / "curriculum" / "model.zip").read_text())
+        fake_executor([])(job_, out_dir, progress)
+
+    runner.reproduce([job], executor=executor, force=True, echo=lambda s: None)
+    assert seen == ["weights"]

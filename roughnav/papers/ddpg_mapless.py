@@ -514,8 +514,10 @@ def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) ->
         env,
         targets,
         seed=seed,
-        clearance=COLLISION_RANGE + 0.05,
-        controller=PurePursuit(v_max=V_MAX, omega_max=OMEGA_MAX, goal_tolerance=0.15),
+        clearance=COLLISION_RANGE + 0.1,
+        controller=PurePursuit(
+            lookahead=0.2, v_max=V_MAX, omega_max=OMEGA_MAX, goal_tolerance=0.15
+        ),
         time_limit=config.rrt_time_limit,
     )
     layout = env.arena.layout

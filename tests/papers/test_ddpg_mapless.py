@@ -173,3 +173,15 @@ def test_evaluate_cli_without_saved_agents_exits_2(tmp_path):
         capture_output=True, text=True,
     )  # fmt: skip
     assert bad.returncode == 2 and "env: unknown 'nope'" in bad.stderr
+
+
+def test_spec_hash_changes_with_parameters_and_training_code(monkeypatch):
+    import roughnav.experiment as experiment
+
+    config = dm.DdpgMaplessConfig.for_profile("smoke")
+    spec = dm.run_specs(config, Path("/tmp/x"))[0]
+    other = dm.run_specs(config.for_profile("smoke", overrides={"gamma": 0.9}), Path("/tmp/x"))[0]
+    assert spec.spec_hash() != other.spec_hash()
+    before = spec.spec_hash()
+    monkeypatch.setattr(experiment, "training_code_fingerprint", lambda: "changed")
+    assert spec.spec_hash() != before
