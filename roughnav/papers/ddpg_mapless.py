@@ -230,7 +230,7 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
             return True
 
     model = None
-    for world, steps in p["stages"]:
+    for stage, (world, steps) in enumerate(p["stages"]):
         env = gym.make("roughnav/MaplessNav-v0", world=world, arrive_distance=p["arrive_distance"])
         if model is None:
             model = DDPG(
@@ -248,7 +248,8 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
                 device="auto",
             )
         else:
-            model.set_env(env)
+            model.set_env(env)  # discards the last observation: the new env is reset first
+            model.env.seed(spec.seed + 1000 * stage)  # ... with a seed, so runs repeat exactly
         log = EpisodeLog(world)
         log.reported = model.num_timesteps
         model.learn(int(steps), callback=log, reset_num_timesteps=False)

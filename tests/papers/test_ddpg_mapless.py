@@ -185,3 +185,11 @@ def test_spec_hash_changes_with_parameters_and_training_code(monkeypatch):
     before = spec.spec_hash()
     monkeypatch.setattr(experiment, "training_code_fingerprint", lambda: "changed")
     assert spec.spec_hash() != before
+
+
+def test_same_seed_trains_the_same_curriculum(tiny_agent, tmp_path):
+    model_path, _, _, config = tiny_agent
+    spec = next(s for s in dm.run_specs(config, tmp_path) if s.variant == "curriculum")
+    dm.train(spec, tmp_path, lambda n: None)
+    first = (model_path.parent / "episodes.csv").read_text()
+    assert (tmp_path / "episodes.csv").read_text() == first
