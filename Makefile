@@ -47,7 +47,8 @@ test: venv ## unit tests and every notebook at the smoke profile
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
 lab: venv ## JupyterLab on 127.0.0.1 with a token
-	$(BIN)/jupyter lab --ip=127.0.0.1 --no-browser --ServerApp.root_dir=$(CURDIR)
+	$(BIN)/jupyter lab --ip=127.0.0.1 --no-browser --ServerApp.root_dir=$(CURDIR) \
+		$(if $(filter 0,$(shell id -u)),--allow-root)
 
 bench: venv ## steps/s of every env against the floor of its primitives
 	$(BIN)/roughnav bench
