@@ -185,7 +185,9 @@ def run(
     table = pd.DataFrame(rows)
     out_dir.mkdir(parents=True, exist_ok=True)
     table.to_csv(out_dir / "bench.csv", index=False)
-    (out_dir / "bench.md").write_text(table.to_markdown(index=False, floatfmt=".3g") + "\n")
+    (out_dir / "bench.md").write_text(
+        table.round(2).to_markdown(index=False, floatfmt=".6g") + "\n"
+    )
 
     import matplotlib
 

@@ -28,9 +28,6 @@ class Estimate:
     high: float
     n_runs: int
 
-    def as_tuple(self) -> tuple[float, float, float]:
-        return (self.value, self.low, self.high)
-
     def __str__(self) -> str:
         return f"{self.value:.3g} [{self.low:.3g}, {self.high:.3g}]"
 

@@ -18,7 +18,7 @@ import os
 import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +46,6 @@ class RunSpec:
     params: Mapping[str, Any]
     root: Path
     trainer: str
-    extra: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def run_dir(self) -> Path:

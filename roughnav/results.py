@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -50,8 +49,3 @@ def write_metrics(
     }
     write_json_atomic(out_path(out_dir, METRICS_FILE), data)
     return data
-
-
-def read_metrics(out_dir: str | Path) -> dict[str, Any]:
-    """The ``metrics.json`` of a results folder."""
-    return json.loads((Path(out_dir) / METRICS_FILE).read_text())

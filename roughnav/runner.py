@@ -15,7 +15,7 @@ import shutil
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -85,7 +85,6 @@ class Outcome:
     wall_seconds: float = 0.0
     headline: Mapping[str, Any] | None = None
     error: str = ""
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def plan(
