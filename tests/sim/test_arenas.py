@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -20,14 +19,6 @@ from roughnav.sim.arenas import (
     named_layout,
 )
 from roughnav.sim.world import World
-
-
-@pytest.fixture
-def world() -> Iterator[World]:
-    w = World(physics_hz=240.0, substeps=24)
-    w.add_ground()
-    yield w
-    w.close()
 
 
 def test_signed_distance_to_each_shape_and_the_arena_edge() -> None:

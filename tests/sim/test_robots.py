@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 
 import numpy as np
 import pybullet
@@ -19,15 +18,6 @@ from roughnav.sim.robots import (
     estimate_icr_parameters,
 )
 from roughnav.sim.world import World
-
-
-@pytest.fixture
-def world() -> Iterator[World]:
-    """A 10 Hz control world (24 physics steps of 1/240 s) with flat ground."""
-    w = World(physics_hz=240.0, substeps=24, solver_iterations=10)
-    w.add_ground()
-    yield w
-    w.close()
 
 
 def _run(world: World, seconds: float) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 
 import numpy as np
 import pybullet
@@ -22,14 +21,6 @@ from roughnav.sim.sensors import (
     wrap_angle,
 )
 from roughnav.sim.world import World
-
-
-@pytest.fixture
-def world() -> Iterator[World]:
-    w = World(physics_hz=240.0, substeps=24)
-    w.add_ground()
-    yield w
-    w.close()
 
 
 def _box(
