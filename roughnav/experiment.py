@@ -151,18 +151,21 @@ def run_all(
         counter = ctx.Value("q", 0)
         total = sum(total_steps(s) for s in todo)
         bar = tqdm(
-            total=total, desc=f"training {len(todo)} run(s)", unit="step", disable=not progress
+            total=total,
+            desc=f"training {len(todo)} run(s)",
+            unit="step",
+            disable=not progress,
+            mininterval=5.0,
         )
         with ctx.Pool(
             min(processes, len(todo)), initializer=_init_worker, initargs=(counter,)
         ) as pool:
             pending = pool.map_async(_run_one, todo)
             while not pending.ready():
-                pending.wait(1.0)
-                bar.n = min(counter.value, total)
-                bar.refresh()
+                pending.wait(5.0)
+                bar.update(min(counter.value, total) - bar.n)
             pending.get()
-            bar.n = total
+            bar.update(total - bar.n)
             bar.close()
     return [json.loads((s.run_dir / TRAIN_RECORD).read_text()) for s in specs]
 

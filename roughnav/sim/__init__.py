@@ -8,6 +8,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from roughnav.sim.quiet import native_output_silenced
+
+with native_output_silenced():
+    import pybullet  # noqa: F401  (first import prints its build time; the submodules reuse it)
+
 from roughnav.sim.arenas import (
     Arena,
     ArenaSpec,

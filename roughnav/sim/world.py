@@ -18,6 +18,8 @@ import pybullet
 import pybullet_data
 from pybullet_utils.bullet_client import BulletClient
 
+from roughnav.sim.quiet import native_output_silenced
+
 __all__ = ["RENDER_MODES", "World"]
 
 RENDER_MODES: tuple[str | None, ...] = (None, "human", "rgb_array")
@@ -73,7 +75,8 @@ class World:
         self.time = 0.0
         self._callbacks: list[StepCallback] = []
         mode = pybullet.GUI if render_mode == "human" else pybullet.DIRECT
-        self.client = BulletClient(connection_mode=mode)
+        with native_output_silenced():
+            self.client = BulletClient(connection_mode=mode)
         self.client_id: int = self.client._client
         self._closed = False
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
