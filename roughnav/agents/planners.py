@@ -358,8 +358,7 @@ def follow_path(
         raise ValueError("env: call reset() before follow_path")
     end = path.waypoints[-1]
     state = robot.state()
-    base.goal = (float(end[0]), float(end[1]))
-    base._distance = math.hypot(end[0] - state.x, end[1] - state.y)
+    base.set_goal((float(end[0]), float(end[1])))
     low = robot.command_low.astype(float)
     span = robot.command_high.astype(float) - low
     trajectory = [(state.x, state.y)]

@@ -252,6 +252,18 @@ class NavEnv(EzPickle, gym.Env):
     def goal(self, xy: tuple[float, float] | np.ndarray) -> None:
         self._goal = (float(xy[0]), float(xy[1]))
 
+    def set_goal(self, goal: tuple[float, float] | None = None) -> Any:
+        """Give the robot a new goal from where it stands and return the matching observation.
+
+        ``None`` draws one the way a respawned goal is drawn. The progress reward counts from
+        the current distance, as after an arrival. For scripted evaluations and probes.
+        """
+        assert self.robot is not None, "call reset() before set_goal()"
+        state = self.robot.state()
+        self.goal = self._sample_goal(self.np_random, state.x, state.y) if goal is None else goal
+        self._distance = self._goal_distance(state)
+        return self._observe(state)
+
     def _goal_distance(self, state: RobotState) -> float:
         return math.hypot(self._goal[0] - state.x, self._goal[1] - state.y)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from roughnav.config import PaperConfig, param
+from roughnav.config import PaperConfig, ParameterError, param
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -135,17 +135,11 @@ class DdpgMaplessConfig(PaperConfig):
     def validate(self) -> None:
         super().validate()
         if not 0.0 <= self.noise_hold_fraction < 1.0:
-            raise_param("noise_hold_fraction", "must be in [0, 1)")
+            raise ParameterError("noise_hold_fraction", "must be in [0, 1)")
         if not 0.0 < self.noise_sigma_end <= self.noise_sigma_start:
-            raise_param("noise_sigma_end", "must be in (0, noise_sigma_start]")
+            raise ParameterError("noise_sigma_end", "must be in (0, noise_sigma_start]")
         if not 0.0 < self.gamma < 1.0:
-            raise_param("gamma", "must be in (0, 1)")
-
-
-def raise_param(name: str, message: str) -> None:
-    from roughnav.config import ParameterError
-
-    raise ParameterError(name, message)
+            raise ParameterError("gamma", "must be in (0, 1)")
 
 
 # -- training -----------------------------------------------------------------------------------
@@ -326,10 +320,7 @@ def drive_targets(
     rows, traj = [], []
     for k in range(n_targets):
         if targets is not None:
-            s = env_u.robot.state()
-            env_u.goal = targets[k]
-            env_u._distance = math.hypot(targets[k][0] - s.x, targets[k][1] - s.y)
-            obs = env_u._observe(s)
+            obs = env_u.set_goal(targets[k])
         goal = tuple(env_u.goal)
         start = env_u.robot.state()
         path, steps, outcome = 0.0, 0, "timeout"
@@ -366,10 +357,7 @@ def drive_targets(
         if outcome == "collision":
             obs, _ = env.reset()
         elif outcome == "timeout" and targets is None:
-            s = env_u.robot.state()
-            env_u.goal = env_u._sample_goal(env_u.np_random, s.x, s.y)
-            env_u._distance = math.hypot(env_u.goal[0] - s.x, env_u.goal[1] - s.y)
-            obs = env_u._observe(s)
+            obs = env_u.set_goal()
     table = pd.DataFrame(rows)
     table.attrs["trajectories"] = traj
     return table
@@ -420,7 +408,6 @@ def evaluate_cli(
     profile: str, env: str, episodes: int, seed: int, agent: str | None = None
 ) -> dict[str, Any]:
     """``roughnav evaluate ddpg_mapless``: every saved seed of ``agent`` (default curriculum)."""
-    from roughnav.config import ParameterError
     from roughnav.paths import RESULTS_DIR
 
     variant = agent or "curriculum"
@@ -583,9 +570,7 @@ def fig6_probe(config: DdpgMaplessConfig, model_path: Path, steps: int = 80) -> 
         env = make_eval_env("a", config.eval_arrive_distance, layout=layout)
         env.reset(seed=0)
         env.robot.reset(-1.5, 0.0, 0.0)
-        env.goal = (1.5, 0.0)
-        env._distance = 3.0
-        obs = env._observe(env.robot.state())
+        obs = env.set_goal((1.5, 0.0))
         for t in range(steps):
             action = policy(obs)
             obs, _, terminated, _, info = env.step(action)

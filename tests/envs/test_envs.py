@@ -166,8 +166,7 @@ def test_reaching_the_goal_terminates_with_the_goal_reward():
     env = empty_env(goal_radius=0.3, min_goal_distance=0.5)
     env.reset(seed=0)
     env.robot.reset(-1.0, 0.0, 0.0)
-    env.goal = np.array([0.0, 0.0])
-    env._distance = 1.0
+    env.set_goal((0.0, 0.0))
     for _ in range(40):
         _, reward, terminated, _, info = env.step(np.array([1.0, 0.0]))
         if terminated:
@@ -181,8 +180,7 @@ def test_continue_after_goal_draws_a_new_goal():
     env = empty_env(goal_radius=0.3, min_goal_distance=0.5, continue_after_goal=True)
     env.reset(seed=0)
     env.robot.reset(-1.0, 0.0, 0.0)
-    env.goal = np.array([0.0, 0.0])
-    env._distance = 1.0
+    env.set_goal((0.0, 0.0))
     for _ in range(40):
         _, _, terminated, _, info = env.step(np.array([1.0, 0.0]))
         if info["is_success"]:
@@ -236,3 +234,17 @@ def test_progress_reward_hand_computed():
     crashed = reward(StepContext(distance=1.0, prev_distance=1.0, reached=False, collided=True,
                                  **base))  # fmt: skip
     assert sum(crashed.values()) == -100.0
+
+
+def test_set_goal_resets_progress_and_returns_the_matching_observation():
+    env = empty_env(min_goal_distance=0.5)
+    env.reset(seed=0)
+    env.robot.reset(-1.0, 0.0, 0.0)
+    obs = env.set_goal((1.0, 0.0))
+    n = env.lidar.n_beams
+    assert obs[n] == pytest.approx(2.0 / env.distance_scale)
+    assert obs[n + 1] == pytest.approx(0.0)
+    _, _, _, _, info = env.step(np.array([1.0, 0.0]))  # full speed ahead for one step
+    moved = 2.0 - info["distance"]
+    assert moved > 0 and info["reward_progress"] == pytest.approx(10.0 * moved)
+    env.close()

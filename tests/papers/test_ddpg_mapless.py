@@ -50,8 +50,7 @@ def test_observation_layout_is_14_normalised_values():
     np.testing.assert_allclose(env.lidar.angles[[0, -1]], [-math.pi / 2, math.pi / 2])
     # a wall straight ahead at a known distance reads (distance - 0) / 3.5 on the middle beams
     env.robot.reset(1.0, -1.0, 0.0)  # facing +x, the wall at x = 2 is 1 m ahead
-    env.goal = (-1.5, -1.5)
-    obs = env._observe(env.robot.state())
+    obs = env.set_goal((-1.5, -1.5))
     front = obs[4:6]  # beams at -10 and +10 degrees
     np.testing.assert_allclose(front, 1.0 / math.cos(math.radians(10)) / RANGE_NORMALISATION,
                                rtol=1e-3)  # fmt: skip
