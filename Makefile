@@ -15,15 +15,23 @@ PAPERS ?=
 SEEDS ?=
 FORCE ?=
 PYTEST_ARGS ?=
+# make sweep: PAPER=id and GRID='seed=0..1 gamma=0.9,0.99' or NAME= (a sweep of its sweep file)
+PAPER ?=
+GRID ?=
+NAME ?=
+BACKEND ?=
+ADDRESS ?=
+JOBS ?=
 
 # pip's global config here lists extra local indexes; their "ignored location" notes are noise.
 QUIET_PIP := { grep -v -e '^WARNING: Location' -e '^$$' || true; }
 
-.PHONY: help venv reproduce test lab bench lock lint format sync clean
+.PHONY: help venv reproduce sweep test lab bench lock lint format sync clean
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-10s %s\n", $$1, $$2}'
 	@echo "  variables: PROFILE=smoke|quick|paper (default quick), PAPERS='id ...', SEEDS=0,1,2, FORCE=1"
+	@echo "  sweep: PAPER=id GRID='seed=0..1 gamma=0.9,0.99' or NAME=name, BACKEND=local|ray, JOBS=N, ADDRESS=head:6379"
 
 $(STAMP): environment.lock
 	@echo "creating $(VENV) from environment.lock ($(LOCK_HASH))"
@@ -43,6 +51,13 @@ reproduce: venv ## run every notebook at PROFILE through papermill into results/
 	$(BIN)/roughnav reproduce --profile $(PROFILE) $(if $(PAPERS),--papers "$(PAPERS)") \
 		$(if $(SEEDS),--seeds $(SEEDS)) $(if $(FORCE),--force)
 
+sweep: venv ## run PAPER's notebook over GRID (or sweep NAME of its sweep file), resumable, merged
+	$(if $(PAPER),,$(error give PAPER=<paper_id>, e.g. make sweep PAPER=ddpg_mapless NAME=gamma))
+	$(BIN)/roughnav sweep $(PAPER) $(foreach g,$(GRID),--grid '$(g)') $(if $(NAME),--name $(NAME)) \
+		$(if $(filter command line environment,$(origin PROFILE)),--profile $(PROFILE)) \
+		$(if $(BACKEND),--backend $(BACKEND)) $(if $(ADDRESS),--address $(ADDRESS)) \
+		$(if $(JOBS),--jobs $(JOBS)) $(if $(FORCE),--force)
+
 test: venv ## unit tests and every notebook at the smoke profile
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
@@ -54,8 +69,9 @@ bench: venv ## steps/s of every env against the floor of its primitives
 	$(BIN)/roughnav bench
 
 lock: venv ## regenerate environment.lock from pyproject.toml (pip-compile)
-	$(BIN)/pip-compile --quiet --extra dev --strip-extras --allow-unsafe --no-emit-index-url \
-		--no-emit-find-links --output-file environment.lock pyproject.toml 2>&1 | $(QUIET_PIP)
+	$(BIN)/pip-compile --quiet --extra dev --extra cluster --strip-extras --allow-unsafe \
+		--no-emit-index-url --no-emit-find-links --output-file environment.lock pyproject.toml \
+		2>&1 | $(QUIET_PIP)
 
 lint: venv ## ruff format check, ruff check, notebook/pair check
 	$(BIN)/ruff format --check .

@@ -1,4 +1,4 @@
-"""The ``roughnav`` command: list, reproduce, and check the book's notebooks.
+"""The ``roughnav`` command: list, reproduce, sweep, and check the book's notebooks.
 
 Bad parameters are reported in one line naming the parameter and the allowed values, with exit
 code 2, before any work starts and before anything is written.
@@ -10,11 +10,14 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from roughnav.config import PROFILES, ParameterError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def _seeds(text: str) -> list[int]:
@@ -66,6 +69,51 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--force", action="store_true", help="re-run even if up to date")
     rep.add_argument("--results-dir", type=Path, default=None, help="default: results/")
     rep.add_argument("--no-progress", action="store_true", help="no per-cell progress bar")
+
+    sw = sub.add_parser(
+        "sweep",
+        help="run a notebook over a parameter grid (resumable), then merge the points",
+        description="Execute PAPER's notebook once per point of a grid, skipping points that "
+        "are complete and up to date, then merge the points' metrics into one table. Options "
+        "not given come from the named sweep in the sweep file, if it has one.",
+    )
+    sw.add_argument("paper", help="paper id")
+    sw.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="NAME=VALUES",
+        help="NAME=a,b,c (YAML values) or NAME=0..9 (inclusive); repeat for a cartesian "
+        "product; seed=... sets each point's training seed, other names are config fields",
+    )
+    sw.add_argument(
+        "--name",
+        default=None,
+        help="a sweep of the sweep file, or the name of a --grid sweep (default: its parameter "
+        "names joined by '-')",
+    )
+    sw.add_argument(
+        "--file", type=Path, default=None, help="sweep file (default: notebooks/PAPER.sweeps.yaml)"
+    )
+    sw.add_argument(
+        "--profile", default=None, help=f"one of {', '.join(PROFILES)} (default: file's, or quick)"
+    )
+    sw.add_argument("--backend", default=None, help="local (default) or ray")
+    sw.add_argument("--address", default=None, help="Ray cluster HEAD:6379 (default: a local one)")
+    sw.add_argument("--jobs", type=int, default=None, help="points at once (default: CPUs)")
+    sw.add_argument(
+        "--cpus-per-point",
+        type=int,
+        default=None,
+        help="CPUs per point (default: CPUs / jobs; ray: 1)",
+    )
+    sw.add_argument(
+        "--gpus-per-point", type=float, default=None, help="GPUs Ray reserves per point (0)"
+    )
+    sw.add_argument("--force", action="store_true", help="re-run points even if up to date")
+    sw.add_argument("--merge-only", action="store_true", help="only merge the points there are")
+    sw.add_argument("--results-dir", type=Path, default=None, help="default: results/")
+    sw.add_argument("--no-progress", action="store_true", help="no live progress line")
 
     ev = sub.add_parser("evaluate", help="evaluate a paper's saved agents on fresh seeds")
     ev.add_argument("paper", help="paper id")
@@ -122,6 +170,55 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     print()
     print(tabulate(runner.summary_rows(outcomes), headers="keys"))
     return 1 if any(o.status == "failed" for o in outcomes) else 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from tabulate import tabulate
+
+    from roughnav import papers, sweep
+    from roughnav.paths import RESULTS_DIR
+
+    results_dir = args.results_dir or RESULTS_DIR
+    if args.merge_only:
+        if args.name is None:
+            raise ParameterError("name", "--merge-only needs the --name of a sweep that has run")
+        paper = papers.get(args.paper)
+        entry = sweep.file_sweeps(args.file or sweep.sweep_file(args.paper)).get(args.name, {})
+        profile = args.profile or entry.get("profile", "quick")
+        _report_merge(*sweep.write_merged(paper, profile, args.name, results_dir))
+        return 0
+    definition, options = sweep.resolve(
+        args.paper,
+        name=args.name,
+        grid=args.grid,
+        file=args.file,
+        profile=args.profile,
+        results_dir=results_dir,
+        backend=args.backend,
+        jobs=args.jobs,
+        cpus_per_point=args.cpus_per_point,
+        gpus_per_point=args.gpus_per_point,
+        address=args.address,
+    )
+    jobs = definition.jobs()
+    print(f"sweep {definition.name}: {len(jobs)} points -> {definition.folder}")
+    outcomes = sweep.run(
+        definition, jobs, options, force=args.force, progress=not args.no_progress, command=sys.argv
+    )
+    print()
+    print(tabulate(sweep.summary_rows(outcomes), headers="keys"))
+    for line in sweep.failure_lines(outcomes):
+        print(line)
+    merged, written = sweep.write_merged(
+        definition.paper, definition.profile, definition.name, results_dir
+    )
+    _report_merge(merged, written)
+    return 1 if any(o.status == "failed" for o in outcomes) else 0
+
+
+def _report_merge(merged: pd.DataFrame, written: list[Path]) -> None:
+    names = ", ".join(p.name for p in written)
+    print(f"merged {len(merged)} rows into {written[0].parent}: {names}")
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
@@ -194,6 +291,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_list()
         if args.command == "reproduce":
             return cmd_reproduce(args)
+        if args.command == "sweep":
+            return cmd_sweep(args)
         if args.command == "evaluate":
             return cmd_evaluate(args)
         if args.command == "bench":

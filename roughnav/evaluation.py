@@ -79,6 +79,39 @@ def interval_estimate(
     return Estimate(point, float(low), float(high), arr.shape[0])
 
 
+def difference_estimate(
+    a: np.ndarray | list[float],
+    b: np.ndarray | list[float],
+    *,
+    relative: bool = False,
+    reps: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> Estimate:
+    """mean(a) - mean(b) (or that difference over mean(b) with ``relative``) with a bootstrap
+    percentile CI, the runs of ``a`` and of ``b`` resampled independently (two groups of
+    independent seeds). With a single run in either group the interval collapses to the point.
+    """
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if len(x) == 0 or len(y) == 0:
+        raise ValueError("difference_estimate: both groups need at least one run")
+
+    def stat(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        d = u.mean(axis=-1) - v.mean(axis=-1)
+        return d / v.mean(axis=-1) if relative else d
+
+    point = float(stat(x, y))
+    n = min(len(x), len(y))
+    if n == 1:
+        return Estimate(point, point, point, 1)
+    rng = np.random.default_rng(seed)
+    xs = x[rng.integers(0, len(x), (reps, len(x)))]
+    ys = y[rng.integers(0, len(y), (reps, len(y)))]
+    tail = 50.0 * (1.0 - confidence)
+    low, high = np.percentile(stat(xs, ys), [tail, 100.0 - tail])
+    return Estimate(point, float(low), float(high), n)
+
+
 def verdict(reported: float, ours: Estimate, tolerance: float) -> str:
     """``reproduced``, ``partly`` or ``not reproduced``, computed from the numbers.
 

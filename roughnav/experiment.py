@@ -5,7 +5,9 @@ seed). Its folder holds ``model.zip``, ``episodes.csv`` (one row per training ep
 ``train.json`` (the spec, its hash, wall time); a run whose ``train.json`` matches its spec is
 loaded instead of trained again, so re-running a notebook cell or an interrupted notebook
 resumes where it stopped. Runs are executed in worker processes (one torch thread each) and
-a single progress bar in the parent counts their environment steps.
+a single progress bar in the parent counts their environment steps. ``ROUGHNAV_PROCESSES`` and
+``ROUGHNAV_TORCH_THREADS`` set how many workers and how many torch threads each (a sweep sets
+them so that its points, run side by side, do not oversubscribe the CPUs).
 """
 
 from __future__ import annotations
@@ -100,7 +102,7 @@ def _init_worker(counter: Any) -> None:
     _COUNTER = counter
     import torch
 
-    torch.set_num_threads(1)
+    torch.set_num_threads(int(os.environ.get("ROUGHNAV_TORCH_THREADS", "1")))
 
 
 def _progress(n: int) -> None:
@@ -138,11 +140,16 @@ def total_steps(spec: RunSpec) -> int:
 
 
 def run_all(
-    specs: Sequence[RunSpec], processes: int = 2, progress: bool = True
+    specs: Sequence[RunSpec], processes: int | None = None, progress: bool = True
 ) -> list[dict[str, Any]]:
-    """Train every run that is not done (in parallel) and return all their records in order."""
+    """Train every run that is not done (in parallel) and return all their records in order.
+
+    ``processes`` defaults to ``$ROUGHNAV_PROCESSES``, or 2 where it is not set.
+    """
     from tqdm.auto import tqdm
 
+    if processes is None:
+        processes = int(os.environ.get("ROUGHNAV_PROCESSES", "2"))
     for spec in specs:
         remove_stale_temporaries(spec.run_dir.parent, (f".{spec.run_dir.name}.tmp-*",))
     todo = [s for s in specs if not s.is_done()]
@@ -177,3 +184,38 @@ def load_episodes(specs: Sequence[RunSpec]) -> pd.DataFrame:
         df = pd.read_csv(s.run_dir / EPISODES_FILE)
         frames.append(df.assign(variant=s.variant, seed=s.seed))
     return pd.concat(frames, ignore_index=True)
+
+
+def parallel_map(
+    fn: Callable[[Any], Any],
+    items: Sequence[Any],
+    processes: int | None = None,
+    desc: str = "",
+    progress: bool = True,
+) -> list[Any]:
+    """``[fn(x) for x in items]`` in worker processes (spawned, one torch thread each), in
+    order, with a progress bar over items; ``fn`` must be importable (a module-level function).
+
+    ``processes`` defaults to ``$ROUGHNAV_PROCESSES``, or 2 where it is not set; with one
+    process or one item it runs here, in this process.
+    """
+    from tqdm.auto import tqdm
+
+    if processes is None:
+        processes = int(os.environ.get("ROUGHNAV_PROCESSES", "2"))
+    bar = tqdm(total=len(items), desc=desc, unit="item", disable=not progress)
+    if processes <= 1 or len(items) <= 1:
+        results = []
+        for item in items:
+            results.append(fn(item))
+            bar.update(1)
+        bar.close()
+        return results
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(min(processes, len(items)), initializer=_init_worker, initargs=(None,)) as pool:
+        results = []
+        for result in pool.imap(fn, items):
+            results.append(result)
+            bar.update(1)
+    bar.close()
+    return results

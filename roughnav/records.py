@@ -119,8 +119,14 @@ def build_record(
     status: str,
     headline: Mapping[str, Any] | None,
     command: list[str],
+    device: str,
+    sweep: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The full run record of one executed notebook."""
+    """The full run record of one executed notebook.
+
+    ``device`` is the torch device the run resolved to (``"cpu"`` or ``"cuda"``); ``sweep``
+    names the sweep and the point a sweep's run belongs to, with the point's grid parameters.
+    """
     return {
         "schema_version": SCHEMA_VERSION,
         "paper_id": paper_id,
@@ -136,6 +142,8 @@ def build_record(
         "finished": finished,
         "wall_seconds": round(wall_seconds, 2),
         "headline": dict(headline) if headline else None,
+        "sweep": dict(sweep) if sweep else None,
+        "device": device,
         "machine": {
             "cpu_model": cpu_model(),
             "cpu_count": os.cpu_count(),

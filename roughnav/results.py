@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -35,11 +35,18 @@ def write_metrics(
     metrics: Mapping[str, Any],
     headline: str,
     ci: tuple[float, float] | None = None,
+    sweep_metrics: Mapping[str, float] | Sequence[Mapping[str, Any]] | None = None,
 ) -> dict[str, Any]:
-    """Write ``metrics.json``; ``headline`` names the metric the runner's summary shows."""
+    """Write ``metrics.json``; ``headline`` names the metric the runner's summary shows.
+
+    ``sweep_metrics`` is what :func:`roughnav.sweep.merge` reads from a sweep point, where the
+    numbers in ``metrics`` are not the ones to compare across points: either ``{name: number}``
+    or rows ``{"metric": name, "value": number, **extra columns}`` (a ``seed`` column, for
+    instance, when one run trains several seeds). Without it the merge takes ``metrics``.
+    """
     if headline not in metrics:
         raise KeyError(f"headline metric {headline!r} is not among {sorted(metrics)}")
-    data = {
+    data: dict[str, Any] = {
         "headline": {
             "name": headline,
             "value": metrics[headline],
@@ -47,5 +54,11 @@ def write_metrics(
         },
         "metrics": dict(metrics),
     }
+    if sweep_metrics is not None:
+        data["sweep_metrics"] = (
+            dict(sweep_metrics)
+            if isinstance(sweep_metrics, Mapping)
+            else [dict(row) for row in sweep_metrics]
+        )
     write_json_atomic(out_path(out_dir, METRICS_FILE), data)
     return data

@@ -4,7 +4,8 @@ Each (paper, profile) pair owns ``results/<paper_id>/<profile>/``. A run execute
 into a hidden temporary sibling folder, writes ``run.json`` last, and only then renames the
 folder into place, so an interrupted run never leaves a folder that looks complete. A folder is
 *complete* when its ``run.json`` says so and its inputs fingerprint matches the current inputs;
-``reproduce`` skips complete folders unless forced.
+``reproduce`` skips complete folders unless forced. A sweep point (:mod:`roughnav.sweep`) is a
+job with a folder of its own; its temporary and failed folders are hidden siblings of it too.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from typing import Any
 
 from roughnav import papers
 from roughnav.config import PROFILES, PaperConfig, ParameterError
+from roughnav.devices import resolve_device
 from roughnav.paths import LOCK_FILE, RESULTS_DIR
 from roughnav.records import (
     RUN_RECORD,
@@ -51,10 +53,25 @@ class Job:
     seeds: tuple[int, ...] | None
     overrides: Mapping[str, Any]
     results_dir: Path
+    folder: Path | None = None
+    """The results folder, if not ``results_dir/<paper_id>/<profile>`` (a sweep point's)."""
+    sweep: Mapping[str, Any] | None = None
+    """For a sweep point: the sweep's name, the point's name and its grid parameters."""
 
     @property
     def out_dir(self) -> Path:
-        return self.results_dir / self.paper.paper_id / self.profile
+        return self.folder or self.results_dir / self.paper.paper_id / self.profile
+
+    @property
+    def failed_dir(self) -> Path:
+        """Where a failed run's partly executed notebook is kept: a hidden sibling."""
+        return self.out_dir.parent / f".{self.out_dir.name}.failed"
+
+    @property
+    def device(self) -> str:
+        """The torch device the run trains on: the config's ``device`` field resolved here,
+        or what ``auto`` resolves to for a config without one."""
+        return resolve_device(getattr(self.config, "device", "auto"))
 
     @property
     def notebook_parameters(self) -> dict[str, Any]:
@@ -85,6 +102,8 @@ class Outcome:
     wall_seconds: float = 0.0
     headline: Mapping[str, Any] | None = None
     error: str = ""
+    notebook: Path | None = None
+    """For a failed run: the partly executed notebook, kept for inspection."""
 
 
 def plan(
@@ -100,13 +119,25 @@ def plan(
             "profile", f"unknown profile {profile!r}; allowed: {', '.join(PROFILES)}"
         )
     ids = list(paper_ids) if paper_ids else list(papers.REGISTRY)
-    jobs = []
-    for paper_id in ids:
-        paper = papers.get(paper_id)
-        seed_tuple = tuple(seeds) if seeds is not None else None
-        config = paper.config.for_profile(profile, seeds=seed_tuple, overrides=overrides)
-        jobs.append(Job(paper, profile, config, seed_tuple, dict(overrides or {}), results_dir))
-    return jobs
+    return [make_job(papers.get(i), profile, seeds, overrides, results_dir) for i in ids]
+
+
+def make_job(
+    paper: papers.Paper,
+    profile: str,
+    seeds: Sequence[int] | None,
+    overrides: Mapping[str, Any] | None,
+    results_dir: Path,
+    folder: Path | None = None,
+    sweep: Mapping[str, Any] | None = None,
+) -> Job:
+    """One validated job; raises ParameterError on a bad parameter or an unavailable device."""
+    seed_tuple = tuple(seeds) if seeds is not None else None
+    config = paper.config.for_profile(profile, seeds=seed_tuple, overrides=overrides)
+    if "device" in config.field_names():
+        resolve_device(config.device)
+    overrides = dict(overrides or {})
+    return Job(paper, profile, config, seed_tuple, overrides, results_dir, folder, sweep)
 
 
 def folder_status(job: Job) -> str:
@@ -121,11 +152,11 @@ def folder_status(job: Job) -> str:
 
 def clean_leftovers(job: Job) -> list[Path]:
     """Remove temporary folders that interrupted runs of this job left behind."""
-    patterns = (f".{job.profile}.tmp-*", f".{job.profile}.old-*")
+    patterns = (f".{job.out_dir.name}.tmp-*", f".{job.out_dir.name}.old-*")
     return remove_stale_temporaries(job.out_dir.parent, patterns)
 
 
-def _papermill_execute(job: Job, out_dir: Path, progress: bool) -> None:
+def papermill_execute(job: Job, out_dir: Path, progress: bool) -> None:
     import papermill
 
     parameters = {**job.notebook_parameters, "out_dir": str(out_dir)}
@@ -147,13 +178,13 @@ def execute(
     *,
     progress: bool = True,
     command: list[str] | None = None,
-    executor: Executor = _papermill_execute,
+    executor: Executor = papermill_execute,
 ) -> Outcome:
     """Execute one job into a temporary folder and rename it into place on success."""
     clean_leftovers(job)
     job.out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = job.out_dir.parent / f".{job.profile}.tmp-{os.getpid()}"
-    failed = job.out_dir.parent / f".{job.profile}.failed"
+    tmp = job.out_dir.parent / f".{job.out_dir.name}.tmp-{os.getpid()}"
+    failed = job.failed_dir
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
     reusable = job.out_dir / REUSABLE
@@ -166,8 +197,13 @@ def execute(
     except Exception as exc:  # the notebook failed: keep it for inspection, out of the way
         shutil.rmtree(failed, ignore_errors=True)
         os.replace(tmp, failed)
+        notebook = failed / f"{job.paper.paper_id}.ipynb"
         return Outcome(
-            job, "failed", time.perf_counter() - t0, error=f"{type(exc).__name__}: {exc}"
+            job,
+            "failed",
+            time.perf_counter() - t0,
+            error=failure_message(exc),
+            notebook=notebook if notebook.exists() else failed,
         )
     except BaseException:  # interrupted: leave nothing that looks like a result
         shutil.rmtree(tmp, ignore_errors=True)
@@ -185,11 +221,22 @@ def execute(
         status="complete",
         headline=headline,
         command=command or sys.argv,
+        device=job.device,
+        sweep=job.sweep,
     )
     write_json_atomic(tmp / RUN_RECORD, record)
     _swap_into_place(tmp, job.out_dir)
     shutil.rmtree(failed, ignore_errors=True)
     return Outcome(job, "done", wall, headline)
+
+
+def failure_message(exc: Exception) -> str:
+    """One line on why a notebook failed; for a failed cell, ``cell N: Ename: evalue``."""
+    from papermill.exceptions import PapermillExecutionError
+
+    if isinstance(exc, PapermillExecutionError):
+        return f"cell {exc.exec_count}: {exc.ename}: {exc.evalue}"
+    return f"{type(exc).__name__}: {exc}"
 
 
 def _swap_into_place(tmp: Path, final: Path) -> None:
@@ -214,7 +261,7 @@ def reproduce(
     force: bool = False,
     progress: bool = True,
     command: list[str] | None = None,
-    executor: Executor = _papermill_execute,
+    executor: Executor = papermill_execute,
     echo: Callable[[str], None] = print,
 ) -> list[Outcome]:
     """Run every job that is not complete (or all with ``force``); the others still run on
@@ -235,32 +282,33 @@ def reproduce(
         outcome = execute(job, progress=progress, command=command, executor=executor)
         if outcome.status == "failed":
             echo(f"{label}: FAILED after {outcome.wall_seconds:.1f} s: {outcome.error}")
-            echo(
-                f"    the partly executed notebook is in {job.out_dir.parent}/.{job.profile}.failed"
-            )
+            echo(f"    the partly executed notebook: {outcome.notebook}")
         outcomes.append(outcome)
     return outcomes
 
 
+def format_headline(headline: Mapping[str, Any] | None) -> str:
+    """``name = value [low, high]`` for a summary table, or ``-``."""
+    if not headline:
+        return "-"
+    value = headline.get("value")
+    shown = f"{value:.3g}" if isinstance(value, int | float) else str(value)
+    text = f"{headline.get('name', '')} = {shown}"
+    if headline.get("ci"):
+        lo, hi = headline["ci"]
+        text += f" [{lo:.3g}, {hi:.3g}]"
+    return text
+
+
 def summary_rows(outcomes: Sequence[Outcome]) -> list[dict[str, Any]]:
     """Rows of the end-of-run table: paper, profile, status, wall time, headline metric."""
-    rows = []
-    for o in outcomes:
-        headline = ""
-        if o.headline:
-            value = o.headline.get("value")
-            shown = f"{value:.3g}" if isinstance(value, int | float) else str(value)
-            headline = f"{o.headline.get('name', '')} = {shown}"
-            if o.headline.get("ci"):
-                lo, hi = o.headline["ci"]
-                headline += f" [{lo:.3g}, {hi:.3g}]"
-        rows.append(
-            {
-                "paper": o.job.paper.paper_id,
-                "profile": o.job.profile,
-                "status": o.status,
-                "wall time": f"{o.wall_seconds:.1f} s",
-                "headline": headline or "-",
-            }
-        )
-    return rows
+    return [
+        {
+            "paper": o.job.paper.paper_id,
+            "profile": o.job.profile,
+            "status": o.status,
+            "wall time": f"{o.wall_seconds:.1f} s",
+            "headline": format_headline(o.headline),
+        }
+        for o in outcomes
+    ]

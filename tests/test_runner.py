@@ -52,6 +52,7 @@ def test_run_json_records_how_the_result_was_made(job):
     assert record["packages"]["pybullet"] and record["packages"]["torch"].startswith("2.13.0")
     assert record["machine"]["cpu_count"] == os.cpu_count() and record["machine"]["cpu_model"]
     assert record["torch"]["device"]
+    assert record["device"] in ("cpu", "cuda") and record["sweep"] is None
     assert record["started"] <= record["finished"] and record["wall_seconds"] >= 0
     assert record["headline"] == {"name": "mean_return", "value": 21.5, "ci": [20.0, 23.0]}
     assert record["inputs_sha256"] == job.fingerprint()
@@ -105,6 +106,7 @@ def test_failure_keeps_previous_complete_results_and_moves_partial_aside(job):
     assert not (job.out_dir / "partial.png").exists()
     failed = job.out_dir.parent / ".smoke.failed"
     assert (failed / "partial.png").exists() and not (failed / "run.json").exists()
+    assert outcome.notebook == failed  # the executor wrote no notebook before it failed
     assert not list(job.out_dir.parent.glob(".smoke.tmp-*"))
 
 

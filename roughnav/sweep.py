@@ -1,0 +1,737 @@
+"""Papermill parameter sweeps: one notebook over a grid of parameters, resumable, then merged.
+
+A sweep executes a paper's notebook once per point of a grid, the cartesian product of a few
+parameters' values, at one profile. ``seed`` is special: it is the point's training seed
+(``seeds=(s,)``); every other name is a config field, validated like a ``-p`` override. Every
+point is validated before any runs. A sweep is defined on the command line
+(``--grid gamma=0.9,0.99 --grid seed=0..4``) or by name in ``notebooks/<paper_id>.sweeps.yaml``::
+
+    sweeps:
+      gamma:                      # roughnav sweep <paper_id> --name gamma
+        profile: quick
+        grid: {gamma: [0.9, 0.95, 0.99], seed: 0..1}
+        jobs: 2
+
+Its results live in ``results/<paper_id>/<profile>/sweeps/<name>/``:
+
+- ``sweep.json``: the sweep's grid and points, written before any point runs;
+- ``<point>/`` (``gamma=0.9,seed=0``): a results folder as ``roughnav reproduce`` writes one,
+  atomically and skipped when complete and up to date, so an interrupted sweep resumes; its
+  ``run.json`` also names the sweep and the point's parameters;
+- ``.<point>.failed/``: a failed point's partly executed notebook;
+- ``merged.csv|md``: one row per (point, metric): the point's parameters, ``metric``, ``value``;
+- ``aggregated.csv|md``: per parameter combination and metric, the IQM over seeds and its 95 %
+  stratified-bootstrap CI;
+- ``sweep.png|svg``: the paper's sweep figure (``Paper.sweep_plotter``) or the generic one.
+
+Points run side by side in a process pool (``local``) or as Ray tasks (``ray``, the optional
+``cluster`` extra). Each point's environment caps its threads (``OMP_NUM_THREADS``,
+``MKL_NUM_THREADS``, ``ROUGHNAV_TORCH_THREADS``) and its training processes
+(``ROUGHNAV_PROCESSES``), so that the points do not oversubscribe the CPUs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import importlib.util
+import itertools
+import json
+import math
+import multiprocessing as mp
+import os
+import re
+import sys
+from collections import deque
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import AbstractContextManager, contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import yaml
+
+from roughnav import papers, runner
+from roughnav.config import PROFILES, ParameterError
+from roughnav.paths import NOTEBOOKS_DIR, RESULTS_DIR
+from roughnav.records import read_record, write_json_atomic
+from roughnav.results import METRICS_FILE
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+BACKENDS: tuple[str, ...] = ("local", "ray")
+SEED = "seed"
+"""The grid name that sets a point's training seed rather than a config field."""
+MANIFEST = "sweep.json"
+FILE_KEYS = ("profile", "grid", "jobs", "backend", "cpus_per_point", "gpus_per_point")
+"""What one named sweep of a sweep file may set; the command line overrides each."""
+STATS: tuple[str, ...] = ("iqm", "ci_low", "ci_high", "n_seeds")
+"""The aggregated table's statistics columns."""
+
+_RANGE = re.compile(r"(-?\d+)\.\.(-?\d+)")
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_SWEEP_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9._+=,-]*")
+_UNSAFE = re.compile(r"[^A-Za-z0-9._+-]")
+
+
+# --- grids and points -------------------------------------------------------------------------
+
+
+def parse_values(name: str, text: str) -> list[Any]:
+    """The values of ``text``: ``a,b,c`` (each read as YAML) or an inclusive range ``0..9``."""
+    text = text.strip()
+    span = _RANGE.fullmatch(text)
+    if span:
+        low, high = int(span[1]), int(span[2])
+        if low > high:
+            raise ParameterError("grid", f"{name}={text} is an empty range; write low..high")
+        return list(range(low, high + 1))
+    parts = [p.strip() for p in text.split(",")]
+    if "" in parts:
+        raise ParameterError("grid", f"{name}={text}: expected values a,b,c or a range 0..9")
+    values = []
+    for part in parts:
+        try:
+            values.append(yaml.safe_load(part))
+        except yaml.YAMLError:
+            raise ParameterError("grid", f"{name}: {part!r} is not a value") from None
+    return values
+
+
+def parse_grid(items: Sequence[str]) -> dict[str, tuple[Any, ...]]:
+    """The grid of ``--grid NAME=VALUES`` items, checked (see :func:`check_grid`)."""
+    grid: dict[str, Any] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ParameterError("grid", f"expected NAME=a,b,c or NAME=0..9, got {item!r}")
+        if name in grid:
+            raise ParameterError("grid", f"{name} is given twice; give each name once")
+        grid[name] = parse_values(name, text)
+    return check_grid(grid)
+
+
+def check_grid(grid: Mapping[str, Any]) -> dict[str, tuple[Any, ...]]:
+    """``grid`` with its values as tuples, or a :class:`ParameterError` naming what is wrong.
+
+    A value that is a string is parsed as on the command line (``0..9``, ``a,b``), a list is
+    taken as it is and anything else is a single value. Names are config fields or ``seed``;
+    each needs at least one value and no value twice; seeds are non-negative integers.
+    """
+    if not grid:
+        raise ParameterError("grid", "a sweep needs at least one NAME=VALUES")
+    checked = {}
+    for name, raw in grid.items():
+        if not isinstance(name, str) or not _IDENTIFIER.fullmatch(name):
+            raise ParameterError("grid", f"{name!r} is not a parameter name")
+        if name == "seeds":
+            raise ParameterError("grid", "sweep seeds with seed=0..4 (one seed a point)")
+        if isinstance(raw, str):
+            values = parse_values(name, raw)
+        else:
+            values = list(raw) if isinstance(raw, list | tuple) else [raw]
+        if not values:
+            raise ParameterError("grid", f"{name} has no values")
+        if len({json.dumps(v, sort_keys=True, default=str) for v in values}) != len(values):
+            raise ParameterError("grid", f"{name} lists a value twice: {values}")
+        if name == SEED and any(type(v) is not int or v < 0 for v in values):
+            raise ParameterError(SEED, f"seeds must be non-negative integers, got {values}")
+        checked[name] = tuple(values)
+    return checked
+
+
+def parameter_order(names: Sequence[str]) -> list[str]:
+    """Grid names in the order of folder names and table columns: sorted, ``seed`` last."""
+    return sorted(n for n in names if n != SEED) + ([SEED] if SEED in names else [])
+
+
+def grid_points(grid: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
+    """The cartesian product of the grid: one ``{name: value}`` per point, in a stable order."""
+    names = parameter_order(list(grid))
+    return [
+        dict(zip(names, combo, strict=True))
+        for combo in itertools.product(*(grid[n] for n in names))
+    ]
+
+
+def point_name(point: Mapping[str, Any]) -> str:
+    """A readable, filesystem-safe folder name for a point: ``gamma=0.9,seed=0``."""
+
+    def text(value: Any) -> str:
+        shown = value if isinstance(value, str) else json.dumps(value, default=str)
+        return _UNSAFE.sub("_", shown)
+
+    return ",".join(f"{name}={text(point[name])}" for name in parameter_order(list(point)))
+
+
+def sweep_folder(
+    paper_id: str, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
+) -> Path:
+    """``results/<paper_id>/<profile>/sweeps/<sweep_name>``."""
+    return results_dir / paper_id / profile / "sweeps" / sweep_name
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A named grid over one paper's notebook at one profile."""
+
+    paper: papers.Paper
+    name: str
+    profile: str
+    grid: Mapping[str, tuple[Any, ...]]
+    results_dir: Path = RESULTS_DIR
+
+    @property
+    def folder(self) -> Path:
+        return sweep_folder(self.paper.paper_id, self.profile, self.name, self.results_dir)
+
+    def jobs(self) -> list[runner.Job]:
+        """One validated job per point; a :class:`ParameterError` before anything is written."""
+        jobs, seen = [], {}
+        for point in grid_points(self.grid):
+            name = point_name(point)
+            if name in seen:
+                raise ParameterError(
+                    "grid", f"{seen[name]} and {point} both make the folder name {name!r}"
+                )
+            seen[name] = point
+            seeds = (point[SEED],) if SEED in point else None
+            overrides = {k: v for k, v in point.items() if k != SEED}
+            info = {"name": self.name, "point": name, "parameters": point}
+            folder = self.folder / name
+            jobs.append(
+                runner.make_job(
+                    self.paper, self.profile, seeds, overrides, self.results_dir, folder, info
+                )
+            )
+        return jobs
+
+
+# --- sweep files and options ------------------------------------------------------------------
+
+
+def sweep_file(paper_id: str) -> Path:
+    """Where a paper's named sweeps are committed: beside its notebook."""
+    return NOTEBOOKS_DIR / f"{paper_id}.sweeps.yaml"
+
+
+def file_sweeps(path: Path) -> dict[str, dict[str, Any]]:
+    """The named sweeps in a sweep file, their keys checked; ``{}`` where there is no file."""
+    if not path.exists():
+        return {}
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise ParameterError("file", f"{path} is not valid YAML: {exc}") from None
+    sweeps = data.get("sweeps") if isinstance(data, dict) else None
+    if not isinstance(sweeps, dict):
+        raise ParameterError("file", f"{path}: expected 'sweeps: {{NAME: {{grid: ...}}}}'")
+    for name, entry in sweeps.items():
+        if not isinstance(entry, dict) or "grid" not in entry:
+            raise ParameterError("file", f"{path}: sweep {name!r} needs a 'grid' mapping")
+        unknown = sorted(set(entry) - set(FILE_KEYS))
+        if unknown:
+            allowed = ", ".join(FILE_KEYS)
+            raise ParameterError("file", f"{path}: sweep {name!r}: {unknown}; allowed: {allowed}")
+    return {str(name): entry for name, entry in sweeps.items()}
+
+
+@dataclass(frozen=True)
+class Options:
+    """How a sweep's points are run."""
+
+    backend: str = "local"
+    jobs: int | None = None
+    """Points at once; default: the CPUs here (local) or the cluster's CPUs over
+    ``cpus_per_point`` (ray)."""
+    cpus_per_point: int | None = None
+    """CPUs each point may use (its training processes); default: the CPUs here over
+    ``jobs`` (local), 1 (ray)."""
+    gpus_per_point: float = 0.0
+    """GPUs Ray reserves for each point (fractions share one); ray only."""
+    address: str | None = None
+    """A running Ray cluster's ``HEAD:6379``; without it the ray backend starts a local one."""
+
+    def check(self) -> None:
+        """A :class:`ParameterError` naming the first bad option, before any work."""
+        if self.backend not in BACKENDS:
+            raise ParameterError(
+                "backend", f"unknown backend {self.backend!r}; allowed: {', '.join(BACKENDS)}"
+            )
+        for name in ("jobs", "cpus_per_point"):
+            value = getattr(self, name)
+            if value is not None and (type(value) is not int or value < 1):
+                raise ParameterError(name, f"must be a positive integer, got {value!r}")
+        gpus = self.gpus_per_point
+        if isinstance(gpus, bool) or not isinstance(gpus, int | float) or gpus < 0:
+            raise ParameterError("gpus_per_point", f"must be a number >= 0, got {gpus!r}")
+        if self.backend == "local" and (self.address or gpus):
+            name = "address" if self.address else "gpus_per_point"
+            raise ParameterError(name, "is a Ray setting; allowed with --backend ray")
+        if self.backend == "ray" and importlib.util.find_spec("ray") is None:
+            raise ParameterError(
+                "backend",
+                "ray is not installed here (make venv installs environment.lock, which pins it); "
+                "allowed: local",
+            )
+
+
+def resolve(
+    paper_id: str,
+    *,
+    name: str | None = None,
+    grid: Sequence[str] = (),
+    file: Path | None = None,
+    profile: str | None = None,
+    results_dir: Path = RESULTS_DIR,
+    backend: str | None = None,
+    jobs: int | None = None,
+    cpus_per_point: int | None = None,
+    gpus_per_point: float | None = None,
+    address: str | None = None,
+) -> tuple[Sweep, Options]:
+    """The sweep and its options from the command line over the sweep file's named entry.
+
+    With ``grid`` items the grid is the command line's (``name`` defaults to its parameter
+    names joined by ``-``); without, ``name`` must be a sweep of the file. Every setting given
+    here (not None) overrides the file's. Raises :class:`ParameterError` on bad input.
+    """
+    paper = papers.get(paper_id)
+    path = file or sweep_file(paper_id)
+    if file is not None and not file.exists():
+        raise ParameterError("file", f"no such sweep file: {file}")
+    defined = file_sweeps(path)
+    if grid:
+        parsed = parse_grid(grid)
+        name = name or "-".join(parameter_order(list(parsed)))
+        entry = defined.get(name, {})
+    else:
+        allowed = ", ".join(defined) or f"none: {path} defines no sweeps"
+        if name is None:
+            raise ParameterError("grid", f"give --grid NAME=VALUES or --name; sweeps: {allowed}")
+        if name not in defined:
+            raise ParameterError("name", f"unknown sweep {name!r}; allowed: {allowed}")
+        entry = defined[name]
+        parsed = check_grid(entry["grid"])
+    if not _SWEEP_NAME.fullmatch(name):
+        raise ParameterError("name", f"{name!r}: use letters, digits and . _ + = , -")
+    profile = profile or entry.get("profile", "quick")
+    if profile not in PROFILES:
+        raise ParameterError(
+            "profile", f"unknown profile {profile!r}; allowed: {', '.join(PROFILES)}"
+        )
+    given = {
+        "backend": backend,
+        "jobs": jobs,
+        "cpus_per_point": cpus_per_point,
+        "gpus_per_point": gpus_per_point,
+        "address": address,
+    }
+    settings = {k: entry[k] for k in given if k in entry}
+    settings.update({k: v for k, v in given.items() if v is not None})
+    options = Options(**settings)
+    options.check()
+    return Sweep(paper, name, profile, parsed, results_dir), options
+
+
+# --- running ----------------------------------------------------------------------------------
+
+
+def thread_env(cpus: int) -> dict[str, str]:
+    """The environment of a point allowed ``cpus`` CPUs: that many training processes
+    (:func:`roughnav.experiment.run_all`) of one torch thread each, single-threaded BLAS."""
+    return {
+        "OMP_NUM_THREADS": "1",
+        "MKL_NUM_THREADS": "1",
+        "ROUGHNAV_TORCH_THREADS": "1",
+        "ROUGHNAV_PROCESSES": str(cpus),
+    }
+
+
+@dataclass(frozen=True)
+class PointTask:
+    """What a worker needs to execute one point."""
+
+    job: runner.Job
+    env: Mapping[str, str]
+    command: list[str]
+    executor: runner.Executor
+
+
+def run_point(task: PointTask) -> runner.Outcome:
+    """Execute one point in this worker process, under the point's thread limits."""
+    os.environ.update(task.env)
+    return runner.execute(task.job, progress=False, command=task.command, executor=task.executor)
+
+
+@dataclass(frozen=True)
+class Pool:
+    """A backend while it runs: how to submit a point, how many at once, CPUs for each."""
+
+    submit: Callable[[PointTask], Future[runner.Outcome]]
+    slots: int
+    cpus_per_point: int
+
+
+@contextmanager
+def local_pool(options: Options, points: int) -> Iterator[Pool]:
+    """``points`` points in a pool of up to ``jobs`` spawned processes on this machine."""
+    cpus = os.cpu_count() or 1
+    slots = min(options.jobs or cpus, points)
+    executor = ProcessPoolExecutor(slots, mp_context=mp.get_context("spawn"))
+    try:
+        yield Pool(
+            lambda task: executor.submit(run_point, task),
+            slots,
+            options.cpus_per_point or max(1, cpus // slots),
+        )
+    finally:
+        executor.shutdown(cancel_futures=True)
+
+
+@contextmanager
+def ray_pool(options: Options, points: int) -> Iterator[Pool]:
+    """``points`` points as Ray tasks reserving ``cpus_per_point`` CPUs and ``gpus_per_point``
+    GPUs each, on the cluster at ``address`` or on a local Ray instance with CPUs for
+    ``jobs`` points at once."""
+    import ray
+
+    cpus = options.cpus_per_point or 1
+    gpus = options.gpus_per_point
+    if options.address:
+        ray.init(address=options.address, log_to_driver=False)
+    else:
+        slots = min(options.jobs or os.cpu_count() or 1, points)
+        ray.init(num_cpus=slots * cpus, include_dashboard=False, log_to_driver=False)
+    try:
+        resources = ray.cluster_resources()
+        for name, kind, need in (("cpus_per_point", "CPU", cpus), ("gpus_per_point", "GPU", gpus)):
+            have = resources.get(kind, 0)
+            if need > have:
+                raise ParameterError(
+                    name, f"{need:g} a point, but the cluster has {have:g} {kind}s"
+                )
+        slots = options.jobs or int(resources["CPU"] // cpus)
+        if gpus:
+            slots = min(slots, int(resources["GPU"] // gpus))
+        task = ray.remote(run_point).options(num_cpus=cpus, num_gpus=gpus, max_retries=0)
+        yield Pool(lambda t: task.remote(t).future(), min(slots, points), cpus)
+    finally:
+        ray.shutdown()
+
+
+POOLS: Mapping[str, Callable[[Options, int], AbstractContextManager[Pool]]] = {
+    "local": local_pool,
+    "ray": ray_pool,
+}
+"""The backends: each runs a number of points with the given options."""
+
+
+def write_manifest(sweep: Sweep, jobs: Sequence[runner.Job], command: list[str]) -> Path:
+    """Write ``sweep.json``: the sweep's grid and points, which :func:`merge` reads."""
+    sweep.folder.mkdir(parents=True, exist_ok=True)
+    path = sweep.folder / MANIFEST
+    manifest = {
+        "paper_id": sweep.paper.paper_id,
+        "profile": sweep.profile,
+        "name": sweep.name,
+        "grid": {k: list(v) for k, v in sweep.grid.items()},
+        "parameters": parameter_order(list(sweep.grid)),
+        "points": [{"name": j.out_dir.name, "parameters": j.sweep["parameters"]} for j in jobs],
+        "command": command,
+    }
+    write_json_atomic(path, manifest)
+    return path
+
+
+def run(
+    sweep: Sweep,
+    jobs: Sequence[runner.Job],
+    options: Options,
+    *,
+    force: bool = False,
+    progress: bool = True,
+    command: list[str] | None = None,
+    executor: runner.Executor = runner.papermill_execute,
+    echo: Callable[[str], None] | None = None,
+) -> list[runner.Outcome]:
+    """Run every point that is not complete and up to date (every point with ``force``).
+
+    A live line counts points done, running, failed and skipped, with an ETA. A failed point
+    does not stop the others; its outcome names the cell that failed and keeps the notebook.
+    Returns one outcome per job, in order.
+    """
+    from tqdm.auto import tqdm
+
+    command = list(command or sys.argv)
+    say = echo or tqdm.write
+    write_manifest(sweep, jobs, command)
+    outcomes: dict[int, runner.Outcome] = {}
+    todo: deque[int] = deque()
+    for i, job in enumerate(jobs):
+        for leftover in runner.clean_leftovers(job):
+            say(f"{job.out_dir.name}: removed {leftover.name}, left by an interrupted run")
+        if not force and runner.folder_status(job) == "complete":
+            record = read_record(job.out_dir) or {}
+            wall = record.get("wall_seconds", 0.0)
+            outcomes[i] = runner.Outcome(job, "skipped", wall, record.get("headline"))
+        else:
+            todo.append(i)
+    if not todo:
+        return [outcomes[i] for i in range(len(jobs))]
+    skipped = len(outcomes)
+    with POOLS[options.backend](options, len(todo)) as pool:
+        env = thread_env(pool.cpus_per_point)
+        bar = tqdm(
+            total=len(todo),
+            desc=f"sweep {sweep.name}",
+            unit="point",
+            smoothing=0,
+            disable=not progress,
+        )
+        pending: dict[Future[runner.Outcome], int] = {}
+
+        def show() -> None:
+            failed = sum(o.status == "failed" for o in outcomes.values())
+            done = len(outcomes) - skipped - failed
+            bar.set_postfix_str(
+                f"done {done}, running {len(pending)}, failed {failed}, skipped {skipped}",
+                refresh=False,
+            )
+
+        def finish(i: int, outcome: runner.Outcome) -> None:
+            outcomes[i] = outcome
+            if outcome.status == "failed":
+                say(f"{outcome.job.out_dir.name}: FAILED: {outcome.error}")
+            show()
+            bar.update()
+
+        while todo or pending:
+            while todo and len(pending) < pool.slots:
+                i = todo.popleft()
+                try:
+                    pending[pool.submit(PointTask(jobs[i], env, command, executor))] = i
+                except Exception as exc:  # a broken pool: the point is not run
+                    finish(i, _infrastructure_failure(jobs[i], exc))
+            show()
+            finished, _ = wait(pending, timeout=2.0, return_when=FIRST_COMPLETED)
+            for future in finished:
+                i = pending.pop(future)
+                try:
+                    outcome = dataclasses.replace(future.result(), job=jobs[i])
+                except Exception as exc:  # the worker died or the cluster lost it
+                    outcome = _infrastructure_failure(jobs[i], exc)
+                finish(i, outcome)
+            bar.refresh()  # the elapsed time and ETA move on while points run
+        bar.close()
+    return [outcomes[i] for i in range(len(jobs))]
+
+
+def _infrastructure_failure(job: runner.Job, exc: Exception) -> runner.Outcome:
+    return runner.Outcome(job, "failed", error=f"{type(exc).__name__}: {exc}")
+
+
+def summary_rows(outcomes: Sequence[runner.Outcome]) -> list[dict[str, Any]]:
+    """Rows of the end-of-sweep table: point, status, wall seconds, headline metric."""
+    return [
+        {
+            "point": o.job.out_dir.name,
+            "status": o.status,
+            "wall s": round(o.wall_seconds, 1),
+            "headline": runner.format_headline(o.headline),
+        }
+        for o in outcomes
+    ]
+
+
+def failure_lines(outcomes: Sequence[runner.Outcome]) -> list[str]:
+    """For each failed point: why (the cell that failed) and where its notebook is kept."""
+    lines = []
+    for o in outcomes:
+        if o.status == "failed":
+            lines.append(f"{o.job.out_dir.name}: {o.error}")
+            if o.notebook is not None:
+                lines.append(f"    executed notebook: {o.notebook}")
+    return lines
+
+
+# --- merging ----------------------------------------------------------------------------------
+
+
+def point_metrics(data: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The ``{metric, value, ...}`` rows of one point's ``metrics.json``.
+
+    ``sweep_metrics`` (see :func:`roughnav.results.write_metrics`) when the notebook wrote it:
+    ``{name: number}`` or a list of rows with ``metric``, ``value`` and any extra columns;
+    otherwise every number in ``metrics``.
+    """
+    chosen = data.get("sweep_metrics")
+    if chosen is None:
+        chosen = {
+            k: v
+            for k, v in data.get("metrics", {}).items()
+            if isinstance(v, int | float) and not isinstance(v, bool)
+        }
+    if isinstance(chosen, Mapping):
+        return [{"metric": k, "value": v} for k, v in chosen.items()]
+    rows = [dict(row) for row in chosen]
+    for row in rows:
+        if not {"metric", "value"} <= set(row):
+            raise ValueError(f"sweep_metrics rows need 'metric' and 'value', got {row}")
+    return rows
+
+
+def read_manifest(folder: Path) -> dict[str, Any]:
+    """A sweep's ``sweep.json``; a :class:`ParameterError` listing the sweeps run if none."""
+    try:
+        return json.loads((folder / MANIFEST).read_text())
+    except (OSError, ValueError):
+        run = ", ".join(sorted(p.parent.name for p in folder.parent.glob(f"*/{MANIFEST}")))
+        raise ParameterError(
+            "name", f"no sweep {folder.name!r} has run in {folder.parent}; run: {run or 'none'}"
+        ) from None
+
+
+def merge(
+    paper_id: str, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
+) -> pd.DataFrame:
+    """One tidy row per (point, metric) of the sweep's complete points.
+
+    Columns: the grid's parameters (``seed`` included when swept), any extra columns of the
+    notebooks' ``sweep_metrics`` rows, ``metric`` and ``value``. Points that have not
+    completed (failed, or not run yet) are left out.
+    """
+    import pandas as pd
+
+    folder = sweep_folder(paper_id, profile, sweep_name, results_dir)
+    manifest = read_manifest(folder)
+    parameters = manifest["parameters"]
+    rows = []
+    for point in manifest["points"]:
+        point_dir = folder / point["name"]
+        record = read_record(point_dir)
+        if record is None or record.get("status") != "complete":
+            continue
+        try:
+            data = json.loads((point_dir / METRICS_FILE).read_text())
+        except OSError:
+            continue  # a notebook that writes no metrics.json has nothing to merge
+        for row in point_metrics(data):
+            clash = set(row) & set(parameters)
+            if clash:
+                raise ValueError(f"{point_dir}: sweep_metrics columns {clash} are grid names")
+            rows.append({**point["parameters"], **row})
+    extras = list(
+        dict.fromkeys(c for r in rows for c in r if c not in (*parameters, "metric", "value"))
+    )
+    return pd.DataFrame(rows, columns=[*parameters, *extras, "metric", "value"])
+
+
+def aggregate(merged: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
+    """Per combination of every column but ``seed`` and ``value``: the IQM over seeds and its
+    stratified-bootstrap confidence interval (:func:`roughnav.evaluation.interval_estimate`)."""
+    import pandas as pd
+
+    from roughnav.evaluation import interval_estimate
+
+    keys = [c for c in merged.columns if c not in (SEED, "value")]
+    rows = []
+    for key, group in merged.groupby(keys, sort=False, dropna=False):
+        estimate = interval_estimate(group["value"].to_numpy(dtype=float), confidence=confidence)
+        stats = (estimate.value, estimate.low, estimate.high, estimate.n_runs)
+        rows.append({**dict(zip(keys, key, strict=True)), **dict(zip(STATS, stats, strict=True))})
+    return pd.DataFrame(rows, columns=[*keys, *STATS])
+
+
+def plot_sweep(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path) -> list[Path]:
+    """The generic sweep figure: one panel per metric, its IQM over seeds with 95 % CI bars
+    against the first parameter other than ``seed`` that takes several values (one line per
+    combination of any others that do). Values that are not finite (a reaction time that
+    never happened) are left out of the figure, not the tables. A sweep over seeds alone gets
+    no figure; its tables say it all."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+    import pandas as pd
+
+    from roughnav.plotting import save_figure, use_style
+
+    keys = [c for c in aggregated.columns if c not in ("metric", *STATS)]
+    if not keys or aggregated.empty:
+        return []
+    varying = [k for k in keys if aggregated[k].nunique(dropna=False) > 1] or keys[:1]
+    x, hue = varying[0], varying[1:]
+    numeric = pd.api.types.is_numeric_dtype(aggregated[x])
+    levels = list(dict.fromkeys(aggregated[x]))
+    metrics = list(dict.fromkeys(aggregated["metric"]))
+    ncols = min(3, len(metrics))
+    nrows = math.ceil(len(metrics) / ncols)
+    use_style()
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.2 * nrows), squeeze=False)
+    for ax, metric in zip(axes.flat, metrics, strict=False):
+        table = aggregated[aggregated["metric"] == metric]
+        lines = table.groupby(hue, sort=False, dropna=False) if hue else [((), table)]
+        for key, line in lines:
+            line = line.sort_values(x) if numeric else line
+            xs = np.asarray(line[x] if numeric else [levels.index(v) for v in line[x]], float)
+            values = line[["iqm", "ci_low", "ci_high"]].to_numpy(dtype=float)
+            shown = np.isfinite(values).all(axis=1)
+            iqm, low, high = values[shown].T
+            ax.errorbar(
+                xs[shown],
+                iqm,
+                yerr=[iqm - low, high - iqm],
+                marker="o",
+                capsize=3,
+                label=", ".join(f"{h}={v}" for h, v in zip(hue, key, strict=True)) or None,
+            )
+        if not numeric:
+            ax.set_xticks(range(len(levels)), [str(v) for v in levels])
+        ax.set_title(metric)
+        ax.set_xlabel(x)
+        ax.set_ylabel("IQM over seeds")
+        if hue:
+            ax.legend(fontsize=8)
+    for ax in axes.flat[len(metrics) :]:
+        ax.set_visible(False)
+    n = int(aggregated["n_seeds"].max())
+    fig.suptitle(f"Sweep over {x}: IQM over seeds (up to {n}) with 95 % bootstrap CIs")
+    fig.tight_layout()
+    path = save_figure(fig, out_dir, "sweep")
+    plt.close(fig)
+    return [path]
+
+
+def write_merged(
+    paper: papers.Paper, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
+) -> tuple[pd.DataFrame, list[Path]]:
+    """Merge a sweep and write ``merged``, ``aggregated`` (CSV + Markdown) and its figures
+    (the paper's ``sweep_plotter``, else :func:`plot_sweep`); returns the merged table and the
+    files written."""
+    from roughnav.results import save_table
+
+    folder = sweep_folder(paper.paper_id, profile, sweep_name, results_dir)
+    merged = merge(paper.paper_id, profile, sweep_name, results_dir)
+    written = [save_table(merged, folder, "merged")]
+    if merged.empty:
+        return merged, written
+    aggregated = aggregate(merged)
+    written.append(save_table(aggregated, folder, "aggregated"))
+    plotter = plot_sweep
+    if paper.sweep_plotter:
+        module, name = paper.sweep_plotter.split(":")
+        plotter = getattr(importlib.import_module(module), name)
+    written += [Path(p) for p in plotter(merged, aggregated, folder)]
+    return merged, written
+
+
+def load_merged(
+    paper_id: str, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
+) -> pd.DataFrame | None:
+    """A sweep's merged table (``merged.csv``) for a notebook to read, or None before any."""
+    import pandas as pd
+
+    path = sweep_folder(paper_id, profile, sweep_name, results_dir) / "merged.csv"
+    return pd.read_csv(path) if path.exists() else None
