@@ -29,6 +29,7 @@ from roughnav.paths import RESULTS_DIR
 TARGETS = {
     "roughnav/FlatLidarNav-v0": 3000.0,
     "roughnav/HuskyLidarNav-v0": 1000.0,
+    "roughnav/ObjectSearch-v0": 3000.0,
     "roughnav/RoughTerrainNav-v0": 300.0,
 }
 """Steps/s targets on a 2-core CPU, one process (issue: simulation core)."""
@@ -119,6 +120,13 @@ def floor_calls(env: Any) -> dict[str, Callable[[], object]]:
             )  # fmt: skip
 
         calls["lidar_rays"] = rays
+    detector, target = getattr(env, "detector", None), getattr(env, "target_id", None)
+    if detector is not None and target is not None:  # one ray test towards the object
+
+        def detect() -> object:
+            return detector.detect(robot, target)
+
+        calls["detector"] = detect
     camera = getattr(env, "camera", None)
     if camera is not None and camera.raymarch is not None:
         vfov = float(np.degrees(camera.vfov))
@@ -220,6 +228,7 @@ def run(
         status="complete",
         headline=None,
         command=["roughnav", "bench", "--steps", str(steps)],
+        device="cpu",  # PyBullet steps on the CPU; nothing here uses torch
     )
     write_json_atomic(out_dir / "run.json", record)
     return table

@@ -46,6 +46,13 @@ PRESETS: tuple[EnvPreset, ...] = (
         "previous action; world=a|b|unseen1|unseen2|moving",
     ),
     EnvPreset(
+        "roughnav/ObjectSearch-v0",
+        "roughnav.envs.object_search:ObjectSearchEnv",
+        100,
+        description="Lee & Yusuf target-object search: 6x6 m arena with static and moving "
+        "obstacles, 24-beam laser, RGB-D object detector, 5 yaw-rate actions; 29-D state",
+    ),
+    EnvPreset(
         "roughnav/RoughTerrainNav-v0",
         "roughnav.envs.rough:RoughTerrainNavEnv",
         500,

@@ -15,6 +15,7 @@ import yaml
 
 from roughnav.config import PROFILES, PaperConfig, ParameterError
 from roughnav.papers.ddpg_mapless import DdpgMaplessConfig
+from roughnav.papers.dqn_object_search import DqnObjectSearchConfig
 from roughnav.paths import NOTEBOOKS_DIR, PAPER_FACTS_DIR
 
 
@@ -27,6 +28,10 @@ class Paper:
     config: type[PaperConfig]
     evaluator: str | None = None
     """``"module:function"`` behind ``roughnav evaluate <paper_id>``, if the paper has one."""
+    sweep_plotter: str | None = None
+    """``"module:function"`` drawing a sweep's figures, called as ``fn(merged, aggregated,
+    out_dir) -> list[Path]`` (see :func:`roughnav.sweep.write_merged`); without one a sweep
+    gets the generic figure of :func:`roughnav.sweep.plot_sweep`."""
 
     @property
     def notebook(self) -> Path:
@@ -54,6 +59,13 @@ REGISTRY: Mapping[str, Paper] = {
             "Yuan: DDPG mapless navigation with a curriculum and an RRT* baseline",
             DdpgMaplessConfig,
             "roughnav.papers.ddpg_mapless:evaluate_cli",
+        ),
+        Paper(
+            "dqn_object_search",
+            "Lee & Yusuf: DQN vs Double DQN searching for and reaching a target object",
+            DqnObjectSearchConfig,
+            "roughnav.papers.dqn_object_search:evaluate_cli",
+            "roughnav.papers.dqn_object_search:sweep_figures",
         ),
     )
 }

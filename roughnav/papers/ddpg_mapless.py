@@ -105,6 +105,12 @@ class DdpgMaplessConfig(PaperConfig):
     rrt_time_limit: float = param(
         1.0, "RRT* planning time per target (s)", "unstated; our choice", budget=True
     )
+    device: str = param(
+        "auto",
+        "torch device of the learners (auto: CUDA when available)",
+        "our choice",
+        choices=("auto", "cpu", "cuda"),
+    )
 
     PROFILES: ClassVar = {
         "smoke": {
@@ -163,6 +169,7 @@ def run_specs(config: DdpgMaplessConfig, root: Path) -> list[Any]:
         "noise_hold_fraction": config.noise_hold_fraction,
         "arrive_distance": config.arrive_distance,
         "total_steps": total,
+        "device": config.device,
     }
     stages = {
         "curriculum": [["a", config.steps_stage_a], ["b", config.steps_stage_b]],
@@ -185,6 +192,7 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
 
     import roughnav  # noqa: F401  (registers the envs)
     from roughnav.agents.noise import DecayingGaussianNoise
+    from roughnav.devices import resolve_device
 
     p = spec.params
     total = int(p["total_steps"])
@@ -239,7 +247,7 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
                 action_noise=noise,
                 policy_kwargs={"net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]}},
                 seed=spec.seed,
-                device="auto",
+                device=resolve_device(p["device"]),
             )
         else:
             model.set_env(env)  # discards the last observation: the new env is reset first

@@ -25,6 +25,7 @@ import pybullet
 from roughnav.sim.robots import RAY_MASK, Robot
 
 __all__ = [
+    "ColourDetector",
     "DepthBackend",
     "DepthCamera",
     "Detection",
@@ -576,6 +577,97 @@ class GeometricDetector:
         confidence = self.confidence_model(distance, bearing)
         if self.noise_std > 0.0:
             confidence += _require_rng(self.rng, "GeometricDetector").normal(0.0, self.noise_std)
+        return Detection(
+            float(min(max(confidence, 0.0), 1.0)),
+            (float(in_body[0]), float(in_body[1]), float(in_body[2])),
+        )
+
+
+class ColourDetector(_Camera):
+    """A pixel detector: finds the target by its colour in a rendered RGB-D frame.
+
+    The stand-in for the paper's SSD MobileNet V2 that works on images rather than geometry
+    (used to check :class:`GeometricDetector`, which trains the agents). A pixel belongs to the
+    target when it is red — red channel >= ``min_red`` and more than ``dominance`` times each
+    of green and blue. With at least ``min_pixels`` such pixels, the target's pixel is their
+    centroid (u, v) and its depth d the median of their depths; the pinhole model (Lee &
+    Yusuf eqs. 14-16, X = d x / f, Y = d y / f, Z = d with x, y from the image centre and f the
+    focal length in pixels) gives its position in the camera frame, then in the robot frame.
+    Its confidence is :meth:`GeometricDetector.confidence_model` at the measured distance and
+    bearing, times the visible fraction min(1, pixels / expected pixels of an unoccluded
+    ``target_size`` object at that distance). ``target`` in :meth:`detect` is not used: the
+    detector only knows the colour.
+
+    Args:
+        width, height: image size (pixels).
+        hfov: horizontal field of view (rad).
+        min_range, max_range: detection range (m).
+        mount: (x, y, height above ground) of the camera in the body frame (m).
+        target_size: (width, height) of the target object (m).
+        min_pixels: smallest blob that counts as a detection.
+        min_red, dominance: the colour rule (see above).
+    """
+
+    def __init__(
+        self,
+        *,
+        width: int = 320,
+        height: int = 240,
+        hfov: float = math.radians(90.0),
+        min_range: float = 0.5,
+        max_range: float = 5.0,
+        mount: Sequence[float] = (0.0, 0.0, 0.3),
+        target_size: tuple[float, float] = (0.066, 0.122),
+        min_pixels: int = 4,
+        min_red: int = 60,
+        dominance: float = 2.5,
+    ) -> None:
+        super().__init__(
+            width=width,
+            height=height,
+            hfov=hfov,
+            near=0.05,
+            far=2.0 * max_range,
+            mount=mount,
+            pitch=0.0,
+            hide_robot=True,
+        )
+        self.model = GeometricDetector(hfov=hfov, min_range=min_range, max_range=max_range)
+        self.focal = 0.5 * width / math.tan(0.5 * hfov)
+        self.target_size = target_size
+        self.min_pixels = int(min_pixels)
+        self.min_red = int(min_red)
+        self.dominance = float(dominance)
+
+    def segment(self, rgb: np.ndarray) -> np.ndarray:
+        """Boolean mask (H, W) of the pixels the colour rule calls the target."""
+        r, g, b = (rgb[..., i].astype(np.int32) for i in range(3))
+        return (r >= self.min_red) & (r > self.dominance * g) & (r > self.dominance * b)
+
+    def detect(self, robot: Robot, target: int | None = None) -> Detection:
+        """Render, segment, back-project; the target's confidence and robot-frame position."""
+        rgba, zbuffer = self._render(robot)
+        mask = self.segment(rgba[..., :3])
+        n = int(mask.sum())
+        if n < self.min_pixels:
+            return Detection(0.0, None)
+        rows, cols = np.nonzero(mask)
+        z = np.asarray(zbuffer, dtype=np.float64)[rows, cols]
+        depth = float(np.median(self.far * self.near / (self.far - (self.far - self.near) * z)))
+        x = (cols.mean() + 0.5 - 0.5 * self.width) / self.focal  # right of the optical axis
+        y = (rows.mean() + 0.5 - 0.5 * self.height) / self.focal  # below it
+        eye, axes = self.pose(robot)
+        point = eye + depth * (axes[:, 0] - x * axes[:, 1] - y * axes[:, 2])
+        rel = point - eye
+        distance = float(np.linalg.norm(rel))
+        bearing = math.atan2(-x, 1.0)
+        if not self.model.min_range <= distance <= self.model.max_range:
+            return Detection(0.0, None)
+        w, h = self.target_size
+        expected = (w * self.focal / depth) * (h * self.focal / depth)
+        confidence = self.model.confidence_model(distance, bearing) * min(1.0, n / expected)
+        base, rotation = _base_pose(robot)
+        in_body = rotation.T @ (point - base)
         return Detection(
             float(min(max(confidence, 0.0), 1.0)),
             (float(in_body[0]), float(in_body[1]), float(in_body[2])),

@@ -1,0 +1,376 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Searching for a target object with DQN and Double DQN
+#
+# *Min-Fan Ricky Lee & Sharfiden Hassen Yusuf, "Mobile Robot Navigation Using Deep
+# Reinforcement Learning", Processes 10(12):2748, 2022.*
+#
+# **The claim.** A TurtleBot with a laser range finder and an RGB-D camera must find a Coke
+# can somewhere in a 6 × 6 m room with static and moving obstacles, then drive to it. An
+# object detector turns camera frames into a confidence and a position; a Q-learning agent
+# turns 24 laser ranges, that confidence and the goal's polar coordinates into one of five
+# turn rates. Trained for 150,000 steps, Double DQN reaches more cans than DQN over five test
+# runs of 100 episodes (158 against 150, "+5.06 %", Table 3), and a discount factor of 0.99 is
+# the best of those tried for both agents (Figs. 14, 17).
+
+# %% tags=["parameters"]
+profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never the task)
+seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
+overrides = {}  # config overrides by field name, e.g. {"gamma": 0.95}
+out_dir = "../results/dqn_object_search/quick"  # where figures, tables, agents and metrics go
+
+# %% [markdown]
+# ## 1. The setup, as the paper states it
+
+# %%
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from roughnav import papers, sweep
+from roughnav.envs import object_search as search
+from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
+from roughnav.experiment import load_episodes, run_all
+from roughnav.papers import dqn_object_search as dq
+from roughnav.plotting import draw_layout, mean_band, save_figure, use_style
+from roughnav.results import save_table, write_metrics
+
+use_style()
+out = Path(out_dir)
+paper = papers.get("dqn_object_search")
+facts = paper.facts()
+config = papers.resolve("dqn_object_search", profile, seeds, overrides)
+pd.DataFrame(
+    [{"fact": k, "value": v["value"], "source": v["source"]} for k, v in facts["setup"].items()]
+)
+
+# %% [markdown]
+# Our configuration for this profile — every field with its source:
+
+# %%
+pd.DataFrame(config.describe()).assign(value=[getattr(config, f) for f in config.field_names()])[
+    ["name", "value", "help", "source", "budget"]
+]
+
+# %% [markdown]
+# ### How we read the garbled equations
+#
+# The extracted eqs. 10–13 are damaged; the issue points to the ROBOTIS TurtleBot3 DQN stage
+# reward, which they follow. What `roughnav.envs.object_search` implements, per step:
+#
+# * **Signs.** Yaw is counter-clockwise positive (ROS). Action 0 turns *left* at +1.5 rad/s,
+#   action 4 right at −1.5 rad/s. Table 1 lists action 0 as −1.5 rad/s while Fig. 3 calls it
+#   "left (−90°)": the paper counts clockwise positive. φ is the assumed goal's bearing in the
+#   robot frame, positive to the left.
+# * **Heading term (eqs. 10–11).** θ = π/2 + a·π/8 + φ − π/4 and
+#   R_θ = 5·(1 − 4·|0.5 − frac(0.25 + θ/2π)|): +5 for the action that turns the robot onto the
+#   goal, 0 a quarter turn off, −5 facing away. (The paper's eq. 10 lacks the −π/4 of the
+#   code; without it the best action would be shifted by two.)
+# * **Distance factor (eq. 12).** R_d = 2^(D_c/D_g), D_c the current and D_g the initial
+#   distance to the assumed goal, as in the ROBOTIS code: 2 at the start, falling towards 1
+#   as the robot closes in. The paper's case analysis ("> 2 when D_c < D_g") describes the
+#   inverse ratio 2^(D_g/D_c), which is unbounded at the goal; we keep the code's bounded form.
+# * **R = R_d · R_θ (eq. 13)** while a goal is assumed; **0** while searching; **+500** the
+#   first time the can is detected (confidence ≥ 0.70; once per can); **+100** on reaching the
+#   can (within 0.2 m; the episode goes on and a new can appears); **−100** on a collision
+#   (ends the episode). The paper mentions ±100 for reaching and colliding without details;
+#   these are the ROBOTIS stage values scaled to the paper's ±100.
+
+# %%
+print(search.SearchReward.__doc__)
+pd.DataFrame(
+    [
+        {
+            "goal bearing φ (deg)": deg,
+            **{f"a={a}": search.heading_reward(a, math.radians(deg)) for a in range(5)},
+        }
+        for deg in (90, 45, 0, -45, -90, 180)
+    ]
+).round(2)
+
+# %% [markdown]
+# ### Deviations from the paper
+#
+# 1. **Simulator.** PyBullet with a kinematic TurtleBot-sized disc (radius 0.105 m) instead of
+#    Gazebo/ROS. The control period is 0.36 s: unstated, but the paper's 150,000 steps took
+#    about 15 h of real-time Gazebo, 0.36 s a step.
+# 2. **Detector.** The pretrained SSD MobileNet V2 cannot be downloaded here. Training uses a
+#    geometric detector (`roughnav.sim.sensors.GeometricDetector`): the can is seen when it is
+#    inside the camera's 90° field of view, 0.5–5 m away and not occluded (one ray test); its
+#    confidence falls with distance and bearing, plus Gaussian noise of std 0.05. Section 5
+#    checks it against a pixel detector that renders the RGB-D camera and segments the red
+#    can (eqs. 14–16 for the position).
+# 3. **World.** The paper shows its arena only in Fig. 7: ours keeps its ingredients (6 × 6 m,
+#    four static obstacles, two obstacles moving at 0.1 m/s, start at the origin), not its
+#    exact geometry. The can is a 66 × 122 mm red cylinder at a random free spot ≥ 1 m from
+#    the robot.
+# 4. **State units.** The state is in physical units (m, rad), as the ROBOTIS code feeds it;
+#    the nearest-obstacle "angle" is the bearing of the shortest beam (ROBOTIS passes its
+#    index).
+# 5. **Learner.** stable-baselines3 (PyTorch) instead of Stable Baselines (TensorFlow), with
+#    Table 2's values; what Table 2 leaves out takes SB2's DQN defaults (one gradient step
+#    per environment step, 1000 random steps first, Huber loss, gradient norm clipped at 10).
+#    SB2's DQN class runs Double DQN *by default* (`double_q=True`); the paper does not say
+#    whether its "DQN" turned it off. Ours does: `dqn` bootstraps from the target network's
+#    max, `ddqn` lets the online network choose (eq. 3, `roughnav.agents.dqn.DoubleDQN`).
+# 6. **Budget.** `paper` trains 150,000 steps per agent on 5 seeds. `quick` trains both agents
+#    on 2 seeds, at the step count its config table shows; ε anneals over the same first
+#    10 % of training, so the schedule keeps its shape.
+# 7. **Seeds and test runs.** The paper trains one agent of each kind; we train several
+#    seeds and give each the paper's protocol (five test runs of 100 episodes), then aggregate
+#    over seeds with IQM and 95 % stratified-bootstrap CIs.
+
+# %% [markdown]
+# ## 2. Train DQN and Double DQN
+#
+# Each (agent, seed) trains in its own process; a finished run is loaded, not retrained.
+
+# %%
+specs = dq.run_specs(config, out / "agents")
+records = run_all(specs)
+pd.DataFrame(
+    [
+        {"agent": r["variant"], "seed": r["seed"], "wall_s": r["wall_seconds"], **r["summary"]}
+        for r in records
+    ]
+)
+
+# %% [markdown]
+# ### Figs. 12/15 and 13/16 analogues: average cumulative reward and TD error
+#
+# The paper averages over the last 100 episodes ("over 100 batch size"); so do we, with the
+# mean and the min–max band over seeds. The TD error is the mean |y − Q(s, a)| of the
+# gradient steps taken during each episode.
+
+# %%
+episodes = load_episodes(specs)
+curves = dq.training_curves(episodes, window=100)
+grid = np.linspace(0, config.total_steps, 41)[1:]
+binned = (
+    curves.assign(timestep=np.asarray(grid)[np.searchsorted(grid, curves["timestep"]).clip(0, 39)])
+    .groupby(["variant", "seed", "timestep"], as_index=False)
+    .mean()
+)
+fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+for agent, label in (("dqn", "DQN"), ("ddqn", "Double DQN")):
+    part = binned[binned["variant"] == agent]
+    mean_band(axes[0], part, "timestep", "avg_return", label=label)
+    mean_band(axes[1], part, "timestep", "avg_td_error", label=label)
+    mean_band(axes[2], part, "timestep", "avg_goals", label=label)
+axes[0].set(ylabel="average cumulative reward", title="Figs. 12 / 15 analogue: reward")
+axes[1].set(ylabel="average |TD error|", title="Figs. 13 / 16 analogue: TD error")
+axes[2].set(ylabel="cans reached per episode", title="training episodes: cans reached")
+for ax in axes:
+    ax.set_xlabel("training step")
+axes[0].legend()
+save_figure(fig, out, "fig12_13_15_16_training")
+
+# %% [markdown]
+# ## 3. Table 3 analogue: five test runs of 100 episodes per agent
+#
+# Greedy policies (no exploration), the paper's protocol: every agent runs five independent
+# tests of `eval_episodes` episodes; each test counts the cans reached. Evaluation seeds are
+# disjoint from training seeds.
+
+# %%
+per_run = dq.evaluate_runs(config, specs)
+save_table(per_run, out, "table3_per_test_run")
+per_seed = dq.table3(per_run)
+save_table(per_seed, out, "table3_per_seed")
+per_seed
+
+# %% [markdown]
+# Aggregated over seeds, beside the paper's numbers (which come from one agent of each kind
+# and 100-episode tests; at another `eval_episodes` the counts scale with it):
+
+# %%
+summary = dq.table3_summary(per_seed)
+save_table(summary, out, "table3")
+gain = dq.ddqn_gain(per_seed)
+save_table(pd.DataFrame([gain]), out, "ddqn_minus_dqn")
+print(
+    f"DDQN - DQN mean goals: {gain['diff']:+.1f} [{gain['diff_low']:+.1f}, "
+    f"{gain['diff_high']:+.1f}], relative to DQN {100 * gain['relative']:+.1f} % "
+    f"[{100 * gain['relative_low']:+.1f}, {100 * gain['relative_high']:+.1f}] over "
+    f"{gain['seeds']} seed(s). The paper: +8 goals; its '+5.06 %' is 8 / 158, relative to "
+    "DDQN (relative to DQN it is +5.33 %)."
+)
+summary
+
+# %% [markdown]
+# ## 4. Fig. 10 analogue: one search, from exploring to arrival
+
+# %%
+first_ddqn = next(s for s in specs if s.variant == "ddqn")
+trace = dq.search_trace(first_ddqn.run_dir / "model.zip", "ddqn", seed=77)
+save_table(trace, out, "fig10_search_trace")
+env = dq.make_env(0.0)
+env.reset(seed=0)
+layout = env.unwrapped.arena.layout
+env.close()
+fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.6), gridspec_kw={"width_ratios": [1.1, 1]})
+draw_layout(ax, layout)
+assumed = trace["goal_x"].notna()
+ax.plot(trace["x"], trace["y"], color="0.6", lw=1, zorder=1)
+ax.scatter(trace["x"][~assumed], trace["y"][~assumed], s=9, color="tab:blue", label="exploring")
+ax.scatter(
+    trace["x"][assumed], trace["y"][assumed], s=9, color="tab:orange", label="to assumed goal"
+)
+first = trace.index[trace["event"] == "assumed"]
+if len(first):
+    row = trace.loc[first[0]]
+    ax.plot(row["x"], row["y"], marker="D", color="tab:red", ms=7, ls="", label="detection")
+    ax.plot(row["goal_x"], row["goal_y"], marker="x", color="tab:red", ms=9, ls="",
+            label="assumed goal")  # fmt: skip
+ax.plot(trace["target_x"].iloc[0], trace["target_y"].iloc[0], marker="o", color="darkred",
+        ms=8, ls="", label="can")  # fmt: skip
+ax.plot(trace["x"].iloc[0], trace["y"].iloc[0], marker="s", color="k", ms=6, ls="", label="start")
+ax.legend(fontsize=7, loc="lower left")
+outcome = "reached" if (trace["event"] == "reached").any() else "not reached"
+ax.set_title(f"Fig. 10 analogue: one DDQN search ({outcome}, {len(trace) - 1} steps)")
+ax2.plot(trace["t"] * search.CONTROL_DT, trace["confidence"], color="tab:purple")
+ax2.axhline(0.70, color="0.5", ls="--", lw=1)
+ax2.axhline(0.85, color="0.5", ls=":", lw=1)
+ax2.text(0, 0.71, "assume a goal", fontsize=7, color="0.4")
+ax2.text(0, 0.86, "confirm it", fontsize=7, color="0.4")
+ax2.set(xlabel="time (s)", ylabel="detector confidence", ylim=(0, 1.02),
+        title="detector confidence along the search")  # fmt: skip
+save_figure(fig, out, "fig10_search")
+
+# %% [markdown]
+# ## 5. The two detectors: does the geometric stand-in see what the camera sees?
+#
+# `detector_views` random poses 0.6–4 m from the can, facing it within ±60°. The pixel
+# detector renders the 320 × 240 RGB-D frame (TinyRenderer), segments red pixels and
+# back-projects their centroid with eqs. 14–16; the geometric one uses the scene's geometry.
+
+# %%
+views = dq.detector_agreement(config.detector_views, seed=3)
+save_table(views, out, "detector_views")
+agreement = dq.agreement_summary(views)
+save_table(agreement, out, "detector_agreement")
+fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+bins = np.linspace(0.5, 4.0, 8)
+mid = 0.5 * (bins[1:] + bins[:-1])
+idx = np.digitize(views["distance"], bins) - 1
+for name in ("geometric", "pixel"):
+    rate = [views[f"{name}_seen"][idx == i].mean() for i in range(len(mid))]
+    axes[0].plot(mid, rate, marker="o", label=name)
+    seen = views[views[f"{name}_seen"]]
+    axes[1].scatter(seen["distance"], seen[f"{name}_confidence"], s=8, label=name, alpha=0.7)
+axes[0].set(xlabel="distance to the can (m)", ylabel="detection rate", ylim=(0, 1.05),
+            title="detection rate by distance")  # fmt: skip
+axes[1].axhline(0.70, color="0.5", ls="--", lw=1)
+axes[1].set(xlabel="distance to the can (m)", ylabel="confidence", title="confidence")
+axes[0].legend()
+save_figure(fig, out, "detector_agreement")
+agreement
+
+# %% [markdown]
+# ## 6. Figs. 14/17 analogues: the discount-factor sweep
+#
+# The sweep is a separate job — every point is this notebook run at one γ and one seed —
+# defined in `notebooks/dqn_object_search.sweeps.yaml` and run with
+# `roughnav sweep dqn_object_search --name gamma` (or `make sweep PAPER=dqn_object_search
+# NAME=gamma`). Here we read its merged table if it has been run at this profile.
+
+# %%
+merged = sweep.load_merged("dqn_object_search", profile, "gamma")
+if merged is None:
+    print(f"no merged gamma sweep at profile {profile!r} yet; run: "
+          f"roughnav sweep dqn_object_search --name gamma --profile {profile}")  # fmt: skip
+    gamma_table = None
+    best_gamma = {}
+else:
+    gamma_table = dq.gamma_table(merged)
+    best_gamma = dq.best_gamma(gamma_table)
+    fig = dq.plot_gamma_sweep(merged)
+    save_figure(fig, out, "fig14_17_gamma_sweep")
+    save_table(gamma_table, out, "gamma_sweep")
+gamma_table
+
+# %% [markdown]
+# ## 7. The paper against ours
+
+# %%
+source = "papers/dqn_object_search.yaml"
+reported = facts["reported"]
+scale = config.eval_episodes / 100  # the paper's counts are per 100 episodes
+rows = []
+for agent in dq.AGENTS:
+    part = per_seed[per_seed["variant"] == agent]
+    rows.append((f"{agent.upper()} mean goals per {config.eval_episodes}-episode test",
+                 reported[f"goals_{agent}_mean"]["value"] * scale,
+                 interval_estimate(part["mean"].to_numpy())))  # fmt: skip
+numbers = paper_vs_ours(rows, tolerance=0.15, source=source)  # paper x eval_episodes / 100
+collision = interval_estimate(per_seed["collision_rate"].to_numpy())
+claim_rows = [
+    (
+        "DDQN reaches more targets than DQN (Table 3)",
+        "+8 goals per test (158 vs 150)",
+        f"{gain['diff']:+.1f} [{gain['diff_low']:+.1f}, {gain['diff_high']:+.1f}] goals",
+        gain["seeds"] >= 2 and gain["diff_low"] > 0,
+    ),
+    (
+        "both agents find and reach the can (Sec. 4)",
+        "about 1.5 cans per episode",
+        f"{per_seed['mean'].mean() / config.eval_episodes:.2f} cans per episode",
+        per_seed["mean"].min() > 0.5 * config.eval_episodes,
+    ),
+    (
+        "without colliding (Sec. 4)",
+        "collision-free navigation",
+        f"collision rate per episode {collision}",
+        collision.high < 0.1,
+    ),
+]
+if best_gamma:
+    claim_rows.append(
+        (
+            "gamma = 0.99 is the best discount factor for both agents (Figs. 14, 17)",
+            "0.99 best of those tried",
+            ", ".join(f"{a.upper()}: best {g}" for a, g in best_gamma.items()),
+            all(g == 0.99 for g in best_gamma.values()),
+        )
+    )
+claims = claims_table(claim_rows, source=source)
+verdicts = pd.concat([numbers, claims], ignore_index=True)
+save_table(verdicts, out, "reported_vs_ours")
+dqn_goals = interval_estimate(per_seed.loc[per_seed["variant"] == "dqn", "mean"].to_numpy())
+ddqn_goals = interval_estimate(per_seed.loc[per_seed["variant"] == "ddqn", "mean"].to_numpy())
+final_return = curves.sort_values("timestep").groupby(["variant", "seed"]).tail(1)
+write_metrics(
+    out,
+    {
+        "goals_dqn": dqn_goals.value,
+        "goals_ddqn": ddqn_goals.value,
+        "ddqn_minus_dqn": gain["diff"],
+        "collision_rate": collision.value,
+    },
+    headline="goals_ddqn",
+    ci=(ddqn_goals.low, ddqn_goals.high),
+    sweep_metrics=dq.sweep_rows(per_seed, binned),
+)
+verdicts
+
+# %% [markdown]
+# ## Exercises
+#
+# 1. Turn the shaping off (`SearchReward` with the heading term multiplied by zero): can the
+#    agents still learn from +500 / +100 / −100 alone in this budget?
+# 2. Replace R_d = 2^(D_c/D_g) by the paper's case description, 2^(D_g/D_c) clipped at 8:
+#    does the agent approach the can faster?
+# 3. Train with the pixel detector (`dq.make_env(0.0, detector="pixel")`): what does it cost
+#    per step, and does the policy change?

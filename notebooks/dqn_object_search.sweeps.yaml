@@ -1,0 +1,10 @@
+# Named sweeps of notebooks/dqn_object_search.py, run with
+#   roughnav sweep dqn_object_search --name gamma [--profile quick] [--backend local|ray]
+# Every point executes the whole notebook (both agents, the profile's seeds) at one gamma.
+sweeps:
+  gamma:
+    profile: quick
+    grid:
+      gamma: [0.9, 0.95, 0.99]  # Figs. 14 and 17 (the paper's values are not legible; 0.99 is Table 2's)
+    jobs: 1                     # one point at a time ...
+    cpus_per_point: 2           # ... training its agents two at a time

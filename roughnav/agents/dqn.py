@@ -1,0 +1,68 @@
+"""DQN with its TD errors logged, and Double DQN, as small stable-baselines3 subclasses.
+
+stable-baselines3's :class:`~stable_baselines3.DQN` bootstraps from the target network's own
+maximum, ``y = r + gamma (1 - done) max_a' Q_target(s', a')``. Double DQN (van Hasselt et al.,
+AAAI 2016; Lee & Yusuf eq. 3 and Algorithm 1 line 18) lets the online network choose the next
+action and the target network value it, ``y = r + gamma (1 - done) Q_target(s',
+argmax_a' Q(s', a'))``. Both classes here share one ``train`` that differs from SB3's only in
+that choice (:meth:`TdLoggingDQN.next_state_values`) and in keeping the mean absolute TD error
+of every gradient step (the paper's Figs. 13 and 16 plot the TD error).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch as th
+import torch.nn.functional as F
+from stable_baselines3 import DQN
+
+
+class TdLoggingDQN(DQN):
+    """SB3's DQN, recording ``|y - Q(s, a)|`` averaged over each batch in ``td_errors``."""
+
+    td_errors: list[float]
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self.td_errors = []
+
+    def next_state_values(self, next_observations: th.Tensor) -> th.Tensor:
+        """max_a' Q_target(s', a'), shape (batch, 1): the DQN bootstrap."""
+        return self.q_net_target(next_observations).max(dim=1, keepdim=True).values
+
+    def td_targets(
+        self, rewards: th.Tensor, dones: th.Tensor, next_observations: th.Tensor, discounts: float
+    ) -> th.Tensor:
+        """y = r + gamma (1 - done) V(s'), shape (batch, 1), with V from
+        :meth:`next_state_values`."""
+        with th.no_grad():
+            return rewards + (1 - dones) * discounts * self.next_state_values(next_observations)
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        losses = []
+        for _ in range(gradient_steps):
+            data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
+            discounts = data.discounts if data.discounts is not None else self.gamma
+            target = self.td_targets(data.rewards, data.dones, data.next_observations, discounts)
+            current = th.gather(self.q_net(data.observations), dim=1, index=data.actions.long())
+            loss = F.smooth_l1_loss(current, target)
+            losses.append(loss.item())
+            self.td_errors.append(float((target - current).abs().mean().item()))
+            self.policy.optimizer.zero_grad()
+            loss.backward()
+            th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+            self.policy.optimizer.step()
+        self._n_updates += gradient_steps
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/loss", np.mean(losses))
+
+
+class DoubleDQN(TdLoggingDQN):
+    """Double DQN: the online network selects the next action, the target network values it."""
+
+    def next_state_values(self, next_observations: th.Tensor) -> th.Tensor:
+        """Q_target(s', argmax_a' Q(s', a')), shape (batch, 1)."""
+        best = self.q_net(next_observations).argmax(dim=1, keepdim=True)
+        return th.gather(self.q_net_target(next_observations), dim=1, index=best)
