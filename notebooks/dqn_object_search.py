@@ -35,8 +35,6 @@ out_dir = "../results/dqn_object_search/quick"  # where figures, tables, agents 
 import math
 from pathlib import Path
 
-import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 
 from roughnav import papers, sweep
@@ -44,7 +42,7 @@ from roughnav.envs import object_search as search
 from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
 from roughnav.experiment import load_episodes, run_all
 from roughnav.papers import dqn_object_search as dq
-from roughnav.plotting import draw_layout, mean_band, save_figure, use_style
+from roughnav.plotting import save_figure, use_style
 from roughnav.results import save_table, write_metrics
 
 use_style()
@@ -157,24 +155,8 @@ pd.DataFrame(
 # %%
 episodes = load_episodes(specs)
 curves = dq.training_curves(episodes, window=100)
-grid = np.linspace(0, config.total_steps, 41)[1:]
-binned = (
-    curves.assign(timestep=np.asarray(grid)[np.searchsorted(grid, curves["timestep"]).clip(0, 39)])
-    .groupby(["variant", "seed", "timestep"], as_index=False)
-    .mean()
-)
-fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
-for agent, label in (("dqn", "DQN"), ("ddqn", "Double DQN")):
-    part = binned[binned["variant"] == agent]
-    mean_band(axes[0], part, "timestep", "avg_return", label=label)
-    mean_band(axes[1], part, "timestep", "avg_td_error", label=label)
-    mean_band(axes[2], part, "timestep", "avg_goals", label=label)
-axes[0].set(ylabel="average cumulative reward", title="Figs. 12 / 15 analogue: reward")
-axes[1].set(ylabel="average |TD error|", title="Figs. 13 / 16 analogue: TD error")
-axes[2].set(ylabel="cans reached per episode", title="training episodes: cans reached")
-for ax in axes:
-    ax.set_xlabel("training step")
-axes[0].legend()
+binned = dq.bin_curves(curves, config.total_steps)
+fig = dq.plot_training(binned)
 save_figure(fig, out, "fig12_13_15_16_training")
 
 # %% [markdown]
@@ -216,37 +198,8 @@ summary
 first_ddqn = next(s for s in specs if s.variant == "ddqn")
 trace = dq.search_trace(first_ddqn.run_dir / "model.zip", "ddqn", seed=77)
 save_table(trace, out, "fig10_search_trace")
-env = dq.make_env(0.0)
-env.reset(seed=0)
-layout = env.unwrapped.arena.layout
-env.close()
-fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.6), gridspec_kw={"width_ratios": [1.1, 1]})
-draw_layout(ax, layout)
-assumed = trace["goal_x"].notna()
-ax.plot(trace["x"], trace["y"], color="0.6", lw=1, zorder=1)
-ax.scatter(trace["x"][~assumed], trace["y"][~assumed], s=9, color="tab:blue", label="exploring")
-ax.scatter(
-    trace["x"][assumed], trace["y"][assumed], s=9, color="tab:orange", label="to assumed goal"
-)
-first = trace.index[trace["event"] == "assumed"]
-if len(first):
-    row = trace.loc[first[0]]
-    ax.plot(row["x"], row["y"], marker="D", color="tab:red", ms=7, ls="", label="detection")
-    ax.plot(row["goal_x"], row["goal_y"], marker="x", color="tab:red", ms=9, ls="",
-            label="assumed goal")  # fmt: skip
-ax.plot(trace["target_x"].iloc[0], trace["target_y"].iloc[0], marker="o", color="darkred",
-        ms=8, ls="", label="can")  # fmt: skip
-ax.plot(trace["x"].iloc[0], trace["y"].iloc[0], marker="s", color="k", ms=6, ls="", label="start")
-ax.legend(fontsize=7, loc="lower left")
-outcome = "reached" if (trace["event"] == "reached").any() else "not reached"
-ax.set_title(f"Fig. 10 analogue: one DDQN search ({outcome}, {len(trace) - 1} steps)")
-ax2.plot(trace["t"] * search.CONTROL_DT, trace["confidence"], color="tab:purple")
-ax2.axhline(0.70, color="0.5", ls="--", lw=1)
-ax2.axhline(0.85, color="0.5", ls=":", lw=1)
-ax2.text(0, 0.71, "assume a goal", fontsize=7, color="0.4")
-ax2.text(0, 0.86, "confirm it", fontsize=7, color="0.4")
-ax2.set(xlabel="time (s)", ylabel="detector confidence", ylim=(0, 1.02),
-        title="detector confidence along the search")  # fmt: skip
+layout = search.search_layout()
+fig = dq.plot_search(trace, layout, search.CONTROL_DT)
 save_figure(fig, out, "fig10_search")
 
 # %% [markdown]
@@ -261,20 +214,7 @@ views = dq.detector_agreement(config.detector_views, seed=3)
 save_table(views, out, "detector_views")
 agreement = dq.agreement_summary(views)
 save_table(agreement, out, "detector_agreement")
-fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
-bins = np.linspace(0.5, 4.0, 8)
-mid = 0.5 * (bins[1:] + bins[:-1])
-idx = np.digitize(views["distance"], bins) - 1
-for name in ("geometric", "pixel"):
-    rate = [views[f"{name}_seen"][idx == i].mean() for i in range(len(mid))]
-    axes[0].plot(mid, rate, marker="o", label=name)
-    seen = views[views[f"{name}_seen"]]
-    axes[1].scatter(seen["distance"], seen[f"{name}_confidence"], s=8, label=name, alpha=0.7)
-axes[0].set(xlabel="distance to the can (m)", ylabel="detection rate", ylim=(0, 1.05),
-            title="detection rate by distance")  # fmt: skip
-axes[1].axhline(0.70, color="0.5", ls="--", lw=1)
-axes[1].set(xlabel="distance to the can (m)", ylabel="confidence", title="confidence")
-axes[0].legend()
+fig = dq.plot_agreement(views)
 save_figure(fig, out, "detector_agreement")
 agreement
 
@@ -350,7 +290,6 @@ verdicts = pd.concat([numbers, claims], ignore_index=True)
 save_table(verdicts, out, "reported_vs_ours")
 dqn_goals = interval_estimate(per_seed.loc[per_seed["variant"] == "dqn", "mean"].to_numpy())
 ddqn_goals = interval_estimate(per_seed.loc[per_seed["variant"] == "ddqn", "mean"].to_numpy())
-final_return = curves.sort_values("timestep").groupby(["variant", "seed"]).tail(1)
 write_metrics(
     out,
     {

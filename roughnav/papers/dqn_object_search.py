@@ -257,6 +257,42 @@ def training_curves(episodes: pd.DataFrame, window: int = 100) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
+def bin_curves(curves: pd.DataFrame, total_steps: int, bins: int = 40) -> pd.DataFrame:
+    """The running means of :func:`training_curves` averaged into ``bins`` equal step bins
+    (labelled by their right edge), so that seeds line up for a mean and band."""
+    import numpy as np
+
+    edges = np.linspace(0, total_steps, bins + 1)[1:]
+    label = edges[np.searchsorted(edges, curves["timestep"]).clip(0, bins - 1)]
+    return (
+        curves.assign(timestep=label)
+        .groupby(["variant", "seed", "timestep"], as_index=False)
+        .mean()
+    )
+
+
+def plot_training(binned: pd.DataFrame) -> Any:
+    """Figs. 12/15 and 13/16 analogues: average reward, average TD error and cans reached per
+    training episode against steps, DQN beside DDQN (mean and min-max band over seeds)."""
+    import matplotlib.pyplot as plt
+
+    from roughnav.plotting import mean_band
+
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+    for agent, label in (("dqn", "DQN"), ("ddqn", "Double DQN")):
+        part = binned[binned["variant"] == agent]
+        mean_band(axes[0], part, "timestep", "avg_return", label=label)
+        mean_band(axes[1], part, "timestep", "avg_td_error", label=label)
+        mean_band(axes[2], part, "timestep", "avg_goals", label=label)
+    axes[0].set(ylabel="average cumulative reward", title="Figs. 12 / 15 analogue: reward")
+    axes[1].set(ylabel="average |TD error|", title="Figs. 13 / 16 analogue: TD error")
+    axes[2].set(ylabel="cans reached per episode", title="training episodes: cans reached")
+    for ax in axes:
+        ax.set_xlabel("training step")
+    axes[0].legend()
+    return fig
+
+
 # -- evaluation ---------------------------------------------------------------------------------
 
 
@@ -505,6 +541,43 @@ def _trace_row(t: int, info: dict[str, Any], event: str) -> dict[str, Any]:
     }
 
 
+def plot_search(trace: pd.DataFrame, layout: Any, dt: float) -> Any:
+    """Fig. 10 analogue: the path of one search coloured by phase (exploring, driving to the
+    assumed goal), the detection point, the assumed goal and the can; beside it the detector's
+    confidence over time with the 0.70 and 0.85 thresholds."""
+    import matplotlib.pyplot as plt
+
+    from roughnav.plotting import draw_layout
+
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.6), gridspec_kw={"width_ratios": [1.1, 1]})
+    draw_layout(ax, layout)
+    assumed = trace["goal_x"].notna()
+    ax.plot(trace["x"], trace["y"], color="0.6", lw=1, zorder=1)
+    ax.scatter(trace["x"][~assumed], trace["y"][~assumed], s=9, color="tab:blue", label="exploring")
+    ax.scatter(trace["x"][assumed], trace["y"][assumed], s=9, color="tab:orange",
+               label="to the assumed goal")  # fmt: skip
+    first = trace.index[trace["event"] == "assumed"]
+    if len(first):
+        row = trace.loc[first[0]]
+        ax.plot(row["x"], row["y"], marker="D", color="tab:red", ms=7, ls="", label="detection")
+        ax.plot(row["goal_x"], row["goal_y"], marker="x", color="tab:red", ms=9, ls="",
+                label="assumed goal")  # fmt: skip
+    ax.plot(trace["target_x"].iloc[0], trace["target_y"].iloc[0], marker="o", color="darkred",
+            ms=8, ls="", label="can")  # fmt: skip
+    ax.plot(trace["x"].iloc[0], trace["y"].iloc[0], marker="s", color="k", ms=6, ls="",
+            label="start")  # fmt: skip
+    ax.legend(fontsize=7, loc="lower left")
+    outcome = "reached" if (trace["event"] == "reached").any() else "not reached"
+    ax.set_title(f"Fig. 10 analogue: one DDQN search ({outcome}, {len(trace) - 1} steps)")
+    ax2.plot(trace["t"] * dt, trace["confidence"], color="tab:purple")
+    for level, text, style in ((0.70, "assume a goal", "--"), (0.85, "confirm it", ":")):
+        ax2.axhline(level, color="0.5", ls=style, lw=1)
+        ax2.text(0, level + 0.01, text, fontsize=7, color="0.4")
+    ax2.set(xlabel="time (s)", ylabel="detector confidence", ylim=(0, 1.02),
+            title="detector confidence along the search")  # fmt: skip
+    return fig
+
+
 # -- the two detectors --------------------------------------------------------------------------
 
 
@@ -555,6 +628,28 @@ def detector_agreement(views: int, seed: int) -> pd.DataFrame:
             env.place((x, y, yaw), env.arena.sample_free(rng, 0.3))
     env.close()
     return pd.DataFrame(rows)
+
+
+def plot_agreement(views: pd.DataFrame) -> Any:
+    """Detection rate by distance and confidence against distance, for both detectors."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+    bins = np.linspace(0.5, 4.0, 8)
+    mid = 0.5 * (bins[1:] + bins[:-1])
+    idx = np.digitize(views["distance"], bins) - 1
+    for name in ("geometric", "pixel"):
+        rate = [views[f"{name}_seen"][idx == i].mean() for i in range(len(mid))]
+        axes[0].plot(mid, rate, marker="o", label=name)
+        seen = views[views[f"{name}_seen"]]
+        axes[1].scatter(seen["distance"], seen[f"{name}_confidence"], s=8, label=name, alpha=0.7)
+    axes[0].set(xlabel="distance to the can (m)", ylabel="detection rate", ylim=(0, 1.05),
+                title="detection rate by distance")  # fmt: skip
+    axes[1].axhline(0.70, color="0.5", ls="--", lw=1)
+    axes[1].set(xlabel="distance to the can (m)", ylabel="confidence", title="confidence")
+    axes[0].legend()
+    return fig
 
 
 def agreement_summary(views: pd.DataFrame) -> pd.DataFrame:
