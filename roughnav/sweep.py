@@ -620,9 +620,13 @@ def merge(
         except OSError:
             continue  # a notebook that writes no metrics.json has nothing to merge
         for row in point_metrics(data):
-            clash = set(row) & set(parameters)
+            # a row may repeat its grid value (its seed, when seeds are swept), not contradict it
+            clash = {k for k in set(row) & set(parameters) if row[k] != point["parameters"][k]}
             if clash:
-                raise ValueError(f"{point_dir}: sweep_metrics columns {clash} are grid names")
+                raise ValueError(
+                    f"{point_dir}: sweep_metrics columns {sorted(clash)} contradict the point's "
+                    f"grid values {point['parameters']}"
+                )
             rows.append({**point["parameters"], **row})
     extras = list(
         dict.fromkeys(c for r in rows for c in r if c not in (*parameters, "metric", "value"))

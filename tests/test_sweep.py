@@ -426,3 +426,42 @@ def test_training_workers_take_their_torch_threads_from_the_environment(monkeypa
         assert torch.get_num_threads() == 3
     finally:
         torch.set_num_threads(before)
+
+
+def test_a_book_notebook_sweeps_at_smoke_and_its_figure_reads_the_merge(tmp_path):
+    # the DQN notebook itself, 2 x 2 at the smoke profile: its rows carry their own seed column
+    # (equal to the grid's), and its paper's plotter draws the Figs. 14/17 analogue
+    from roughnav.papers import dqn_object_search as dq
+
+    rc = main(["sweep", "dqn_object_search", "--profile", "smoke", "--grid", "gamma=0.9,0.99",
+               "--grid", "seed=0..1", "--jobs", "2", "--results-dir", str(tmp_path),
+               "--no-progress"])  # fmt: skip
+    assert rc == 0
+    merged = sweep.load_merged("dqn_object_search", "smoke", "gamma-seed", tmp_path)
+    goals = merged[merged["metric"] == "test_goals_mean"]
+    assert len(goals) == 2 * 2 * 2 and set(goals["agent"]) == {"dqn", "ddqn"}
+    table = dq.gamma_table(merged)
+    assert len(table) == 4 and set(table["seeds"]) == {2}
+    assert (
+        tmp_path / "dqn_object_search/smoke/sweeps/gamma-seed/fig14_17_gamma_sweep.png"
+    ).exists()
+
+
+def test_merge_refuses_rows_that_contradict_their_point(toy, tmp_path):
+    definition, options, jobs = define(["seed=0..1"], tmp_path, jobs=1)
+    quiet(definition, jobs, options, executor=seeded_executor)
+    merged = sweep.merge("sweep_toy", "smoke", "seed", tmp_path)
+    assert list(merged["seed"]) == [0, 1]  # a row repeating its point's seed is fine
+    point = tmp_path / "sweep_toy/smoke/sweeps/seed/seed=1"
+    data = json.loads((point / "metrics.json").read_text())
+    data["sweep_metrics"] = [{"metric": "score", "value": 1.0, "seed": 7}]
+    (point / "metrics.json").write_text(json.dumps(data))
+    with pytest.raises(ValueError, match="contradict"):
+        sweep.merge("sweep_toy", "smoke", "seed", tmp_path)
+
+
+def seeded_executor(job, out_dir, progress):
+    """A notebook reporting per-seed rows, as one that trains several seeds does."""
+    seed = job.sweep["parameters"]["seed"]
+    write_metrics(out_dir, {"score": 1.0}, "score", sweep_metrics=[
+        {"metric": "score", "value": float(seed), "seed": seed}])  # fmt: skip
