@@ -51,18 +51,14 @@ out = Path(out_dir)
 paper = papers.get("ddpg_mapless")
 facts = paper.facts()
 config = papers.resolve("ddpg_mapless", profile, seeds, overrides)
-pd.DataFrame(
-    [{"fact": k, "value": v["value"], "source": v["source"]} for k, v in facts["setup"].items()]
-)
+paper.setup_table()
 
 # %% [markdown]
 # Our configuration for this profile — every field with its source (`paper` profile values
 # are the paper's and the authors' code's):
 
 # %%
-pd.DataFrame(config.describe()).assign(value=[getattr(config, f) for f in config.field_names()])[
-    ["name", "value", "help", "source", "budget"]
-]
+config.table()
 
 # %% [markdown]
 # ### Deviations from the paper

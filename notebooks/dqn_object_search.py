@@ -50,17 +50,13 @@ out = Path(out_dir)
 paper = papers.get("dqn_object_search")
 facts = paper.facts()
 config = papers.resolve("dqn_object_search", profile, seeds, overrides)
-pd.DataFrame(
-    [{"fact": k, "value": v["value"], "source": v["source"]} for k, v in facts["setup"].items()]
-)
+paper.setup_table()
 
 # %% [markdown]
 # Our configuration for this profile — every field with its source:
 
 # %%
-pd.DataFrame(config.describe()).assign(value=[getattr(config, f) for f in config.field_names()])[
-    ["name", "value", "help", "source", "budget"]
-]
+config.table()
 
 # %% [markdown]
 # ### How we read the garbled equations

@@ -16,7 +16,10 @@ import dataclasses
 import types
 import typing
 from collections.abc import Mapping
-from typing import Any, ClassVar, Self
+from typing import TYPE_CHECKING, Any, ClassVar, Self
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 PROFILES: tuple[str, ...] = ("smoke", "quick", "paper")
 """The profiles every paper offers, cheapest first."""
@@ -52,6 +55,20 @@ def param(
     if isinstance(default, list | dict | set):
         raise TypeError("use tuples or frozen values for config defaults")
     return dataclasses.field(default=default, metadata=metadata)
+
+
+DEVICES: tuple[str, ...] = ("auto", "cpu", "cuda")
+"""What a config's ``device`` field may say (see :func:`roughnav.devices.resolve_device`)."""
+
+
+def device_param() -> Any:
+    """The ``device`` field of a config whose trainers use torch: auto, cpu or cuda."""
+    return param(
+        "auto",
+        "torch device of the learners (auto: CUDA when available)",
+        "our choice",
+        choices=DEVICES,
+    )
 
 
 def _coerce(name: str, annotation: Any, value: Any) -> Any:
@@ -188,6 +205,16 @@ class PaperConfig:
             raise ParameterError("seeds", f"seeds must be non-negative integers, got {self.seeds}")
         if len(set(self.seeds)) != len(self.seeds):
             raise ParameterError("seeds", f"seeds must be distinct, got {self.seeds}")
+
+    def table(self) -> pd.DataFrame:
+        """This configuration as the table a notebook shows: name, value, help, source, and
+        whether profiles may change it."""
+        import pandas as pd
+
+        values = [getattr(self, name) for name in self.field_names()]
+        return pd.DataFrame(self.describe()).assign(value=values)[
+            ["name", "value", "help", "source", "budget"]
+        ]
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able values of every field."""

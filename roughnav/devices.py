@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from roughnav.config import ParameterError
+from roughnav.config import DEVICES, ParameterError
 
-DEVICES: tuple[str, ...] = ("auto", "cpu", "cuda")
-"""What a config's ``device`` field (or ``--device``) may say."""
+__all__ = ["DEVICES", "resolve_device"]
 
 
 def resolve_device(name: str) -> str:

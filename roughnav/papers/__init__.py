@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
@@ -17,6 +17,9 @@ from roughnav.config import PROFILES, PaperConfig, ParameterError
 from roughnav.papers.ddpg_mapless import DdpgMaplessConfig
 from roughnav.papers.dqn_object_search import DqnObjectSearchConfig
 from roughnav.paths import NOTEBOOKS_DIR, PAPER_FACTS_DIR
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,15 @@ class Paper:
     @property
     def facts_file(self) -> Path:
         return PAPER_FACTS_DIR / f"{self.paper_id}.yaml"
+
+    def setup_table(self) -> pd.DataFrame:
+        """The setup as the paper states it (``setup`` in its facts file), with sources."""
+        import pandas as pd
+
+        setup = self.facts()["setup"]
+        return pd.DataFrame(
+            [{"fact": k, "value": v["value"], "source": v["source"]} for k, v in setup.items()]
+        )
 
     def facts(self) -> dict[str, Any]:
         """The paper's citation, setup and reported numbers from ``papers/<paper_id>.yaml``."""

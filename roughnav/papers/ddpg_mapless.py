@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from roughnav.config import PaperConfig, ParameterError, param
+from roughnav.config import PaperConfig, ParameterError, device_param, param
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -105,12 +105,7 @@ class DdpgMaplessConfig(PaperConfig):
     rrt_time_limit: float = param(
         1.0, "RRT* planning time per target (s)", "unstated; our choice", budget=True
     )
-    device: str = param(
-        "auto",
-        "torch device of the learners (auto: CUDA when available)",
-        "our choice",
-        choices=("auto", "cpu", "cuda"),
-    )
+    device: str = device_param()
 
     PROFILES: ClassVar = {
         "smoke": {

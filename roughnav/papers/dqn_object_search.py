@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from roughnav.config import PaperConfig, ParameterError, param
+from roughnav.config import PaperConfig, ParameterError, device_param, param
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -71,12 +71,7 @@ class DqnObjectSearchConfig(PaperConfig):
         "issue: a few hundred views",
         budget=True,
     )
-    device: str = param(
-        "auto",
-        "torch device of the learners (auto: CUDA when available)",
-        "our choice",
-        choices=("auto", "cpu", "cuda"),
-    )
+    device: str = device_param()
 
     PROFILES: ClassVar = {
         "smoke": {
