@@ -76,11 +76,15 @@ config.table()
 #   distance to the assumed goal, as in the ROBOTIS code: 2 at the start, falling towards 1
 #   as the robot closes in. The paper's case analysis ("> 2 when D_c < D_g") describes the
 #   inverse ratio 2^(D_g/D_c), which is unbounded at the goal; we keep the code's bounded form.
-# * **R = R_d · R_θ (eq. 13)** while a goal is assumed; **0** while searching; **+500** the
-#   first time the can is detected (confidence ≥ 0.70; once per can); **+100** on reaching the
-#   can (within 0.2 m; the episode goes on and a new can appears); **−100** on a collision
-#   (ends the episode). The paper mentions ±100 for reaching and colliding without details;
-#   these are the ROBOTIS stage values scaled to the paper's ±100.
+# * **R = R_d · R_θ (eq. 13)** while a goal is assumed; **0** while searching; **+500** on the
+#   first step with the can detected (confidence ≥ 0.70) and assumed as the goal, once per
+#   can; **+100** on reaching the can (within 0.2 m; the episode goes on and a new can
+#   appears); **−100** on a collision (ends the episode).
+# * **What we leave out.** The issue mentions ±100 for approaching, moving away or colliding,
+#   from the paper's Fig. 5 ("linear direction illustration"), whose content the extracted
+#   text does not carry: it states no rule. We give +100 on arrival and −100 on a collision —
+#   the ROBOTIS stages' terminal rewards at the paper's ±100 — and no per-step ±100 for
+#   approaching or moving away, which would swamp eqs. 10–13 (at most ±20 a step).
 
 # %%
 print(search.SearchReward.__doc__)
@@ -103,9 +107,12 @@ pd.DataFrame(
 # 2. **Detector.** The pretrained SSD MobileNet V2 cannot be downloaded here. Training uses a
 #    geometric detector (`roughnav.sim.sensors.GeometricDetector`): the can is seen when it is
 #    inside the camera's 90° field of view, 0.5–5 m away and not occluded (one ray test); its
-#    confidence falls with distance and bearing, plus Gaussian noise of std 0.05. Section 5
-#    checks it against a pixel detector that renders the RGB-D camera and segments the red
-#    can (eqs. 14–16 for the position).
+#    confidence falls with distance and bearing, plus Gaussian noise of std 0.05. With that
+#    model a goal is assumed (0.70) only within about 3.0 m on the optical axis and confirmed
+#    (0.85) within about 2.2 m: the can has to be searched for. Section 5 checks it against a
+#    pixel detector that renders the RGB-D camera and segments the red can (eqs. 14–16 for the
+#    position). An unconfirmed detection already within 1 m assumes nothing (it would be
+#    discarded at once), so a goal never flickers between assumed and discarded.
 # 3. **World.** The paper shows its arena only in Fig. 7: ours keeps its ingredients (6 × 6 m,
 #    four static obstacles, two obstacles moving at 0.1 m/s, start at the origin), not its
 #    exact geometry. The can is a 66 × 122 mm red cylinder at a random free spot ≥ 1 m from
@@ -116,9 +123,10 @@ pd.DataFrame(
 # 5. **Learner.** stable-baselines3 (PyTorch) instead of Stable Baselines (TensorFlow), with
 #    Table 2's values; what Table 2 leaves out takes SB2's DQN defaults (one gradient step
 #    per environment step, 1000 random steps first, Huber loss, gradient norm clipped at 10).
-#    SB2's DQN class runs Double DQN *by default* (`double_q=True`); the paper does not say
-#    whether its "DQN" turned it off. Ours does: `dqn` bootstraps from the target network's
-#    max, `ddqn` lets the online network choose (eq. 3, `roughnav.agents.dqn.DoubleDQN`).
+#    SB2's DQN class runs Double DQN *by default* (`double_q=True`) with a dueling MLP
+#    (`dueling=True`); the paper does not say whether its "DQN" turned either off. Ours are
+#    plain MLPs: `dqn` bootstraps from the target network's max, `ddqn` lets the online
+#    network choose (eq. 3, `roughnav.agents.dqn.DoubleDQN`).
 # 6. **Budget.** `paper` trains 150,000 steps per agent on 5 seeds. `quick` trains both agents
 #    on 2 seeds, at the step count its config table shows; ε anneals over the same first
 #    10 % of training, so the schedule keeps its shape.
@@ -134,12 +142,9 @@ pd.DataFrame(
 # %%
 specs = dq.run_specs(config, out / "agents")
 records = run_all(specs)
-pd.DataFrame(
-    [
-        {"agent": r["variant"], "seed": r["seed"], "wall_s": r["wall_seconds"], **r["summary"]}
-        for r in records
-    ]
-)
+cost = dq.training_cost(records, config.total_steps)
+save_table(cost, out, "training_cost")
+cost
 
 # %% [markdown]
 # ### Figs. 12/15 and 13/16 analogues: average cumulative reward and TD error
@@ -195,7 +200,7 @@ first_ddqn = next(s for s in specs if s.variant == "ddqn")
 trace = dq.search_trace(first_ddqn.run_dir / "model.zip", "ddqn", seed=77)
 save_table(trace, out, "fig10_search_trace")
 layout = search.search_layout()
-fig = dq.plot_search(trace, layout, search.CONTROL_DT)
+fig = dq.plot_search(trace, layout, search.CONTROL_DT, agent="ddqn")
 save_figure(fig, out, "fig10_search")
 
 # %% [markdown]
@@ -251,7 +256,10 @@ for agent in dq.AGENTS:
                  reported[f"goals_{agent}_mean"]["value"] * scale,
                  interval_estimate(part["mean"].to_numpy())))  # fmt: skip
 numbers = paper_vs_ours(rows, tolerance=0.15, source=source)  # paper x eval_episodes / 100
-collision = interval_estimate(per_seed["collision_rate"].to_numpy())
+collision = {
+    agent: interval_estimate(per_seed.loc[per_seed["variant"] == agent, "collision_rate"])
+    for agent in dq.AGENTS
+}
 claim_rows = [
     (
         "DDQN reaches more targets than DQN (Table 3)",
@@ -260,25 +268,24 @@ claim_rows = [
         gain["seeds"] >= 2 and gain["diff_low"] > 0,
     ),
     (
-        "both agents find and reach the can (Sec. 4)",
-        "about 1.5 cans per episode",
-        f"{per_seed['mean'].mean() / config.eval_episodes:.2f} cans per episode",
-        per_seed["mean"].min() > 0.5 * config.eval_episodes,
-    ),
-    (
-        "without colliding (Sec. 4)",
-        "collision-free navigation",
-        f"collision rate per episode {collision}",
-        collision.high < 0.1,
+        "collision-free navigation (Sec. 4); our bar: CI of the collision rate per episode "
+        "below 0.05 for both agents",
+        "no collisions reported",
+        ", ".join(f"{a.upper()} {collision[a]}" for a in dq.AGENTS),
+        all(c.high < 0.05 for c in collision.values()),
     ),
 ]
 if best_gamma:
     claim_rows.append(
         (
-            "gamma = 0.99 is the best discount factor for both agents (Figs. 14, 17)",
+            "gamma = 0.99 gives the highest average reward for both agents (Figs. 14, 17); "
+            "ours must be clearly best (CIs apart)",
             "0.99 best of those tried",
-            ", ".join(f"{a.upper()}: best {g}" for a, g in best_gamma.items()),
-            all(g == 0.99 for g in best_gamma.values()),
+            ", ".join(
+                f"{a.upper()}: best {g}" + ("" if clear else " (CIs overlap)")
+                for a, (g, clear) in best_gamma.items()
+            ),
+            all(g == 0.99 and clear for g, clear in best_gamma.values()),
         )
     )
 claims = claims_table(claim_rows, source=source)
@@ -292,7 +299,8 @@ write_metrics(
         "goals_dqn": dqn_goals.value,
         "goals_ddqn": ddqn_goals.value,
         "ddqn_minus_dqn": gain["diff"],
-        "collision_rate": collision.value,
+        "collision_rate_dqn": collision["dqn"].value,
+        "collision_rate_ddqn": collision["ddqn"].value,
     },
     headline="goals_ddqn",
     ci=(ddqn_goals.low, ddqn_goals.high),

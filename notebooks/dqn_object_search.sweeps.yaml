@@ -8,3 +8,9 @@ sweeps:
       gamma: [0.9, 0.95, 0.99]  # Figs. 14 and 17 (the paper's values are not legible; 0.99 is Table 2's)
     jobs: 1                     # one point at a time ...
     cpus_per_point: 2           # ... training its agents two at a time
+  gamma_paper:
+    profile: paper              # 150k steps, 5 seeds: about 3 x the paper notebook's wall time
+    grid:
+      gamma: [0.9, 0.95, 0.99]
+    jobs: 1
+    cpus_per_point: 2

@@ -26,6 +26,9 @@ class TdLoggingDQN(DQN):
         super()._setup_model()
         self.td_errors = []
 
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "td_errors"]
+
     def next_state_values(self, next_observations: th.Tensor) -> th.Tensor:
         """max_a' Q_target(s', a'), shape (batch, 1): the DQN bootstrap."""
         return self.q_net_target(next_observations).max(dim=1, keepdim=True).values

@@ -110,9 +110,9 @@ class SearchReward:
     """The reward of Sec. 3.4 (3), terms ``collision``, ``goal``, ``detection``, ``heading``.
 
     -100 on a collision (which ends the episode; no other term that step); +100 on reaching
-    the target; +500 the first time the target is detected with confidence >= 0.70 (once per
-    target, not again after a discarded goal); otherwise, while a goal is assumed,
-    R = R_d R_theta (eq. 13); 0 while searching.
+    the target; +500 on the first step with the target detected (confidence >= 0.70) and
+    assumed as the goal — once per target, not again after a discarded goal; otherwise, while
+    a goal is assumed, R = R_d R_theta (eq. 13); 0 while searching.
     """
 
     collision: float = -100.0
@@ -153,7 +153,9 @@ class GoalTracker:
     A detection with confidence >= ``assume_at`` sets the assumed goal (world x, y); later
     detections at that confidence refine its position. It is confirmed once a detection's
     confidence exceeds ``confirm_above``; an unconfirmed goal is discarded when the robot comes
-    within ``confirm_radius`` of it, and the search resumes.
+    within ``confirm_radius`` of it, and the search resumes. A detection inside that radius
+    that is not surer than ``confirm_above`` assumes nothing (it would be discarded at once),
+    so a goal cannot flicker between assumed and discarded.
     """
 
     assume_at: float = 0.70
@@ -176,9 +178,12 @@ class GoalTracker:
             if not seen:
                 return ""
             assert position is not None
+            confirmed = confidence > self.confirm_above
+            if not confirmed and math.dist(robot_xy, position) <= self.confirm_radius:
+                return ""  # it would be discarded at once: wait for a surer detection
             self.goal = position
             self.start_distance = math.dist(robot_xy, position)
-            self.confirmed = confidence > self.confirm_above
+            self.confirmed = confirmed
             return "assumed"
         if seen:
             assert position is not None
@@ -333,14 +338,18 @@ class ObjectSearchEnv(FlatNavEnv):
         self.world.step()
         state = self.robot.state()
         collided = self._clearance(state) < self.task.collision_margin
-        reached = math.hypot(self.goal[0] - state.x, self.goal[1] - state.y) < GOAL_RADIUS
+        reached = not collided and (
+            math.hypot(self.goal[0] - state.x, self.goal[1] - state.y) < GOAL_RADIUS
+        )
         if reached:
             self._goals_reached += 1
             self.tracker.reset()
             self._detection_rewarded = False
             self._place_target(self._sample_goal(self.np_random, state.x, state.y))
         event = self._detect(state)
-        first = event == "assumed" and not self._detection_rewarded
+        # paid on the first step with a goal assumed for this can (also when the camera
+        # already saw it at reset or right after the last arrival)
+        first = self.tracker.goal is not None and not self._detection_rewarded
         self._detection_rewarded = self._detection_rewarded or first
         distance, bearing = self._assumed_polar(state)
         terms = self.reward_fn(
@@ -369,6 +378,7 @@ class ObjectSearchEnv(FlatNavEnv):
         if target is not None:
             self._place_target(target)
         self.tracker.reset()
+        self._detection_rewarded = False
         state = self.robot.state()
         self._detect(state)
         return self._observe(state)

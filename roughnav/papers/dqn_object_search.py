@@ -233,6 +233,33 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
     }
 
 
+PAPER_TRAINING_HOURS = 15.0
+"""Sec. 4: training 150,000 steps "took around 15 h" (one agent; i7-9750H + GTX 1650)."""
+
+
+def training_cost(records: list[dict[str, Any]], total_steps: int) -> pd.DataFrame:
+    """Per run: wall time, steps/s and device; then the mean per agent beside the paper's
+    ~15 h for 150,000 steps (scaled to this run's steps)."""
+    import pandas as pd
+
+    rows = [
+        {
+            "agent": r["variant"],
+            "seed": r["seed"],
+            "steps": total_steps,
+            "wall_s": r["wall_seconds"],
+            "steps_per_s": total_steps / r["wall_seconds"],
+            "device": r["summary"]["device"],
+            "episodes": r["summary"]["episodes"],
+        }
+        for r in records
+    ]
+    table = pd.DataFrame(rows)
+    paper_s = PAPER_TRAINING_HOURS * 3600.0 * total_steps / 150_000
+    table["paper_wall_s (15 h / 150k steps, scaled)"] = paper_s
+    return table
+
+
 def training_curves(episodes: pd.DataFrame, window: int = 100) -> pd.DataFrame:
     """Per (variant, seed): the running mean over ``window`` episodes of the return and of the
     TD error, against the step at each episode's end — the paper's "average cumulative reward
@@ -445,12 +472,19 @@ def table3_summary(per_seed: pd.DataFrame) -> pd.DataFrame:
 def ddqn_gain(per_seed: pd.DataFrame) -> dict[str, float]:
     """DDQN minus DQN mean goals, absolute and relative to DQN, with 95 % bootstrap CIs
     (seeds resampled within each agent)."""
-    from roughnav.evaluation import difference_estimate
+    import numpy as np
+
+    from roughnav.evaluation import Estimate, difference_estimate
 
     dqn = per_seed.loc[per_seed["variant"] == "dqn", "mean"].to_numpy()
     ddqn = per_seed.loc[per_seed["variant"] == "ddqn", "mean"].to_numpy()
     diff = difference_estimate(ddqn, dqn)
-    rel = difference_estimate(ddqn, dqn, relative=True)
+    nan = float("nan")
+    rel = (
+        difference_estimate(ddqn, dqn, relative=True)
+        if np.all(dqn > 0)  # relative to zero goals is undefined
+        else Estimate(nan, nan, nan, diff.n_runs)
+    )
     return {
         "diff": diff.value,
         "diff_low": diff.low,
@@ -466,7 +500,8 @@ def evaluate_cli(
     profile: str, env: str, episodes: int, seed: int, agent: str | None = None
 ) -> dict[str, Any]:
     """``roughnav evaluate dqn_object_search``: every saved seed of ``agent`` (default ddqn)
-    over five test runs of ``episodes`` episodes on the search arena (``--env search``)."""
+    over the profile's test runs (five) of ``episodes`` episodes each, on the search arena
+    (``--env search``), from evaluation seed ``seed``."""
     from roughnav.paths import RESULTS_DIR
 
     variant = agent or "ddqn"
@@ -474,13 +509,14 @@ def evaluate_cli(
         raise ParameterError("agent", f"unknown {variant!r}; allowed: {', '.join(AGENTS)}")
     if env != "search":
         raise ParameterError("env", f"unknown {env!r}; allowed: search")
+    config = DqnObjectSearchConfig().for_profile(profile)
     folder = RESULTS_DIR / PAPER_ID / profile / "agents" / variant
     models = sorted(folder.glob("seed*/model.zip"))
     if not models:
         raise ParameterError("profile", f"no saved agents in {folder}; run the notebook first")
     per_seed = {}
     for m in models:
-        table = evaluate(m, variant, 5, episodes, seed)
+        table = evaluate(m, variant, config.evaluations, episodes, seed, config.detector_noise)
         per_seed[m.parent.name] = {
             "goals_mean": float(table["goals"].mean()),
             "goals_std": float(table["goals"].std(ddof=1)),
@@ -488,7 +524,7 @@ def evaluate_cli(
             "collision_rate": float(table["collisions"].sum() / table["episodes"].sum()),
         }
     return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
-            "episodes_per_run": episodes, "runs": 5, "seed": seed,
+            "episodes_per_run": episodes, "runs": config.evaluations, "seed": seed,
             "per_seed": per_seed}  # fmt: skip
 
 
@@ -496,9 +532,9 @@ def evaluate_cli(
 
 
 def search_trace(model_path: Path, agent: str, seed: int, max_episodes: int = 20) -> pd.DataFrame:
-    """One test episode that detects and reaches the can, step by step: pose, confidence,
-    assumed goal and events (the first of ``max_episodes`` seeded episodes that does, else
-    the last)."""
+    """One test episode that searches, detects and then reaches the can, step by step: pose,
+    confidence, assumed goal and events — the first of ``max_episodes`` seeded episodes in
+    which a goal is assumed before the arrival, else the last one tried."""
     import pandas as pd
 
     env = make_env(0.05)
@@ -512,14 +548,15 @@ def search_trace(model_path: Path, agent: str, seed: int, max_episodes: int = 20
             rows.append(_trace_row(t, info, "reached" if info["is_success"] else info["event"]))
             if info["is_success"] or terminated or truncated:
                 break
-        if info["is_success"]:
-            break
+        if info["is_success"] and any(r["goal_x"] == r["goal_x"] for r in rows[:-1]):
+            break  # reached, and a goal was assumed on the way (goal_x is not NaN)
         obs, info = env.reset()
     env.close()
     return pd.DataFrame(rows)
 
 
 def _trace_row(t: int, info: dict[str, Any], event: str) -> dict[str, Any]:
+    """One step of a search trace; ``start`` rows mark a reset (also one seeing the can)."""
     x, y, yaw = info["pose"]
     goal = info["assumed_goal"]
     return {
@@ -536,7 +573,7 @@ def _trace_row(t: int, info: dict[str, Any], event: str) -> dict[str, Any]:
     }
 
 
-def plot_search(trace: pd.DataFrame, layout: Any, dt: float) -> Any:
+def plot_search(trace: pd.DataFrame, layout: Any, dt: float, agent: str = "ddqn") -> Any:
     """Fig. 10 analogue: the path of one search coloured by phase (exploring, driving to the
     assumed goal), the detection point, the assumed goal and the can; beside it the detector's
     confidence over time with the 0.70 and 0.85 thresholds."""
@@ -551,7 +588,7 @@ def plot_search(trace: pd.DataFrame, layout: Any, dt: float) -> Any:
     ax.scatter(trace["x"][~assumed], trace["y"][~assumed], s=9, color="tab:blue", label="exploring")
     ax.scatter(trace["x"][assumed], trace["y"][assumed], s=9, color="tab:orange",
                label="to the assumed goal")  # fmt: skip
-    first = trace.index[trace["event"] == "assumed"]
+    first = trace.index[trace["goal_x"].notna()]  # the first step with an assumed goal
     if len(first):
         row = trace.loc[first[0]]
         ax.plot(row["x"], row["y"], marker="D", color="tab:red", ms=7, ls="", label="detection")
@@ -563,7 +600,9 @@ def plot_search(trace: pd.DataFrame, layout: Any, dt: float) -> Any:
             label="start")  # fmt: skip
     ax.legend(fontsize=7, loc="lower left")
     outcome = "reached" if (trace["event"] == "reached").any() else "not reached"
-    ax.set_title(f"Fig. 10 analogue: one DDQN search ({outcome}, {len(trace) - 1} steps)")
+    ax.set_title(
+        f"Fig. 10 analogue: one {agent.upper()} search ({outcome}, {len(trace) - 1} steps)"
+    )
     ax2.plot(trace["t"] * dt, trace["confidence"], color="tab:purple")
     for level, text, style in ((0.70, "assume a goal", "--"), (0.85, "confirm it", ":")):
         ax2.axhline(level, color="0.5", ls=style, lw=1)
@@ -579,7 +618,7 @@ def plot_search(trace: pd.DataFrame, layout: Any, dt: float) -> Any:
 def detector_agreement(views: int, seed: int) -> pd.DataFrame:
     """Random robot poses in the search arena, each seen by both detectors.
 
-    One row per view: the true distance and bearing of the can from the camera, whether each
+    One row per view: the true distance and bearing of the can from the robot, whether each
     detector reports it, their confidences, and each one's position error (m) against the
     can's true position.
     """
@@ -695,7 +734,7 @@ def sweep_rows(per_seed: pd.DataFrame, binned: pd.DataFrame) -> list[dict[str, A
 
 def gamma_table(merged: pd.DataFrame) -> pd.DataFrame:
     """Per agent and gamma: final average training return and test goals, IQM over seeds with
-    95 % CIs."""
+    the 95 % CI's ends (``<metric>_low``, ``<metric>_high``)."""
     import pandas as pd
 
     from roughnav.evaluation import interval_estimate
@@ -707,19 +746,23 @@ def gamma_table(merged: pd.DataFrame) -> pd.DataFrame:
         for metric in ("final_avg_return", "test_goals_mean"):
             est = interval_estimate(g.loc[g["metric"] == metric, "value"].to_numpy())
             row[metric] = est.value
-            row[f"{metric}_ci"] = f"[{est.low:.4g}, {est.high:.4g}]"
+            row[f"{metric}_low"], row[f"{metric}_high"] = est.low, est.high
             row["seeds"] = est.n_runs
         rows.append(row)
     return pd.DataFrame(rows)
 
 
-def best_gamma(table: pd.DataFrame) -> dict[str, float]:
-    """Per agent, the gamma with the highest final average training return (the paper's
-    criterion in Figs. 14 and 17)."""
-    return {
-        agent: float(g.loc[g["final_avg_return"].idxmax(), "gamma"])
-        for agent, g in table.groupby("agent", sort=False)
-    }
+def best_gamma(table: pd.DataFrame) -> dict[str, tuple[float, bool]]:
+    """Per agent: the gamma with the highest final average training return (the paper's
+    criterion in Figs. 14 and 17), and whether it is clearly best — its CI's lower end above
+    every other gamma's upper end."""
+    out = {}
+    for agent, g in table.groupby("agent", sort=False):
+        best = g["final_avg_return"].idxmax()
+        others = g["final_avg_return_high"].drop(best)
+        clear = bool(g.loc[best, "final_avg_return_low"] > others.max()) if len(others) else False
+        out[agent] = (float(g.loc[best, "gamma"]), clear)
+    return out
 
 
 def plot_gamma_sweep(merged: pd.DataFrame) -> Any:

@@ -70,6 +70,10 @@ def test_tracker_assumes_refines_confirms_and_discards():
     # within 1 m and confidence never above 0.85: discarded, the search resumes
     assert t.update(0.84, (2.1, 0.0), (1.2, 0.0)) == "discarded"
     assert t.goal is None
+    # an unconfirmed detection inside 1 m assumes nothing: no assume-discard flicker
+    assert t.update(0.80, (2.1, 0.0), (1.3, 0.0)) == "" and t.goal is None
+    assert t.update(0.90, (2.1, 0.0), (1.3, 0.0)) == "assumed" and t.confirmed
+    t.reset()
     # confirmed once above 0.85, it survives the 1 m check
     assert t.update(0.9, (2.0, 0.0), (0.0, 0.0)) == "assumed" and t.confirmed
     assert t.update(0.0, None, (1.5, 0.0)) == "" and t.goal == (2.0, 0.0)
@@ -113,14 +117,22 @@ def test_observation_is_the_29_values_of_eq_7():
 
 def test_first_detection_pays_500_once_and_arrival_respawns_the_can():
     env = quiet_env(Layout(6.0, 6.0))
-    env.place((0.0, 0.0, 0.0), (1.6, 0.0))
-    _, reward, _, _, info = env.step(2)  # straight on: the can comes into view and range
-    assert info["event"] == "" and info["reward_detection"] == 0.0  # place() saw it already
-    env.tracker.reset()
-    _, reward, _, _, info = env.step(2)
+    env.place((-0.5, 0.0, 0.0), (2.8, 0.0))  # 3.2 m from the camera: too far to assume
+    assert env.tracker.goal is None
+    for _ in range(10):  # straight on until the detector assumes the can
+        _, reward, _, _, info = env.step(2)
+        if info["event"] == "assumed":
+            break
     assert info["event"] == "assumed" and reward == pytest.approx(500.0)
     _, reward, _, _, info = env.step(2)
     assert info["reward_detection"] == 0.0 and info["reward_heading"] > 0.0
+    # already in view when placed (as at a reset): the +500 comes on the next step, once
+    env.place((0.0, 0.0, 0.0), (1.6, 0.0))
+    assert env.tracker.goal is not None
+    _, reward, _, _, info = env.step(2)
+    assert info["event"] == "" and reward == pytest.approx(500.0)
+    _, reward, _, _, info = env.step(2)
+    assert info["reward_detection"] == 0.0
     before = info["target"]
     for _ in range(40):
         _, _, terminated, _, info = env.step(2)
@@ -128,6 +140,15 @@ def test_first_detection_pays_500_once_and_arrival_respawns_the_can():
             break
     assert info["is_success"] and info["reward_goal"] == 100.0 and not terminated
     assert info["goals_reached"] == 1 and info["target"] != before
+    env.close()
+
+
+def test_a_reach_in_the_colliding_step_counts_as_a_collision_only():
+    env = quiet_env(Layout(6.0, 6.0, obstacles=(Obstacle.box(0.5, 0.0, (0.2, 2.0, 0.5)),)))
+    env.place((0.24, 0.0, 0.0), (0.38, 0.1))  # can just short of the box, within reach
+    _, reward, terminated, _, info = env.step(2)
+    assert terminated and info["collision"] and not info["is_success"]
+    assert reward == -100.0 and info["goals_reached"] == 0
     env.close()
 
 
