@@ -55,7 +55,7 @@ def inputs_fingerprint(
 
 
 def git_state(root: Path = REPO_ROOT) -> dict[str, Any]:
-    """The commit checked out and whether the work tree differs from it."""
+    """The commit checked out and whether the work tree differs from it outside results/."""
 
     def git(*args: str) -> str | None:
         try:
@@ -67,7 +67,8 @@ def git_state(root: Path = REPO_ROOT) -> dict[str, Any]:
         return out.stdout.strip()
 
     commit = git("rev-parse", "HEAD")
-    status = git("status", "--porcelain", "--untracked-files=no")
+    # results/ is output, not input: regenerating results must not mark the sources dirty
+    status = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)results")
     return {"commit": commit, "dirty": bool(status) if status is not None else None}
 
 
