@@ -41,6 +41,9 @@ REUSABLE = "agents"
 """Subfolder of a results folder carried into the next run of the same job, so that trained
 agents whose training inputs are unchanged are loaded instead of trained again
 (see :class:`roughnav.experiment.RunSpec`)."""
+KEPT = "sweeps"
+"""Subfolder a run of the same job keeps as it is: the profile's sweeps
+(``roughnav.sweep``) are separate jobs and outlive any one run of the notebook."""
 
 
 @dataclass(frozen=True)
@@ -240,7 +243,11 @@ def failure_message(exc: Exception) -> str:
 
 
 def _swap_into_place(tmp: Path, final: Path) -> None:
+    """Replace ``final`` by ``tmp``, moving ``final``'s :data:`KEPT` subfolder across."""
     old = final.parent / f".{final.name}.old-{os.getpid()}"
+    kept = final / KEPT
+    if kept.is_dir() and not (tmp / KEPT).exists():
+        os.replace(kept, tmp / KEPT)
     if final.exists():
         os.replace(final, old)
     os.replace(tmp, final)

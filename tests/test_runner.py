@@ -179,3 +179,18 @@ def test_trained_agents_are_carried_into_the_next_run(job):
 
     runner.reproduce([job], executor=executor, force=True, echo=lambda s: None)
     assert seen == ["weights"]
+
+
+def test_a_new_run_keeps_the_profiles_sweeps(job):
+    # sweeps live in results/<paper>/<profile>/sweeps/ and are their own jobs: a re-run of
+    # the notebook replaces everything else in the folder but must not delete them
+    runner.reproduce([job], executor=fake_executor([]), echo=lambda s: None)
+    point = job.out_dir / "sweeps" / "gamma" / "gamma=0.9"
+    point.mkdir(parents=True)
+    (point / "run.json").write_text("{}")
+    (job.out_dir / "stale_figure.png").write_text("old")
+    runner.reproduce([job], executor=fake_executor([]), force=True, echo=lambda s: None)
+    assert (point / "run.json").read_text() == "{}"
+    assert not (job.out_dir / "stale_figure.png").exists()
+    failed = runner.execute(job, executor=failing_executor)
+    assert failed.status == "failed" and (point / "run.json").exists()

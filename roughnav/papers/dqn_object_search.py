@@ -795,13 +795,20 @@ def plot_gamma_sweep(merged: pd.DataFrame) -> Any:
     axes[2].set(xlabel="discount factor γ", ylabel="goals per test run (IQM, 95 % CI)",
                 title="test goals by discount factor")  # fmt: skip
     axes[2].legend(fontsize=8)
+    fig.tight_layout()
     return fig
 
 
 def sweep_figures(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path) -> list[Path]:
     """The sweep plotter of this paper (``roughnav sweep dqn_object_search``)."""
-    from roughnav.plotting import save_figure
+    import matplotlib.pyplot as plt
+
+    from roughnav.plotting import save_figure, use_style
 
     if "gamma" not in merged.columns:
         return []
-    return [save_figure(plot_gamma_sweep(merged), out_dir, "fig14_17_gamma_sweep")]
+    use_style()
+    fig = plot_gamma_sweep(merged)
+    path = save_figure(fig, out_dir, "fig14_17_gamma_sweep")
+    plt.close(fig)
+    return [path]
