@@ -66,15 +66,24 @@ def interval_estimate(
     point = float(func(arr)[0])
     if arr.shape[0] == 1:
         return Estimate(point, point, point, 1)
-    with warnings.catch_warnings():  # arch deprecates random_state; rliable still passes it
-        warnings.simplefilter("ignore", FutureWarning)
-        _, intervals = rly.get_interval_estimates(
-            {"s": arr},
-            func,
-            reps=reps,
-            confidence_interval_size=confidence,
-            random_state=np.random.RandomState(seed),
-        )
+    # rliable's StratifiedBootstrap draws its resamples from numpy's *global* generator
+    # (update_indices calls np.random.choice), whatever random_state it is given: seed that
+    # generator for the call and put its state back, so the same scores and seed give the
+    # same interval and nothing else's randomness is disturbed.
+    saved = np.random.get_state()  # noqa: NPY002
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        with warnings.catch_warnings():  # arch deprecates random_state; rliable passes it
+            warnings.simplefilter("ignore", FutureWarning)
+            _, intervals = rly.get_interval_estimates(
+                {"s": arr},
+                func,
+                reps=reps,
+                confidence_interval_size=confidence,
+                random_state=np.random.RandomState(seed),
+            )
+    finally:
+        np.random.set_state(saved)  # noqa: NPY002
     low, high = intervals["s"][:, 0]
     return Estimate(point, float(low), float(high), arr.shape[0])
 
