@@ -31,6 +31,7 @@ TARGETS = {
     "roughnav/HuskyLidarNav-v0": 1000.0,
     "roughnav/ObjectSearch-v0": 3000.0,
     "roughnav/RoughTerrainNav-v0": 300.0,
+    "roughnav/SkidSteerNav-v0": 500.0,
 }
 """Steps/s targets on a 2-core CPU, one process (issue: simulation core)."""
 

@@ -2,10 +2,12 @@
 
 A training run is identified by a :class:`RunSpec` (what to train, with which parameters and
 seed). Its folder holds ``model.zip``, ``episodes.csv`` (one row per training episode) and
-``train.json`` (the spec, its hash, wall time); a run whose ``train.json`` matches its spec is
-loaded instead of trained again, so re-running a notebook cell or an interrupted notebook
-resumes where it stopped. Runs are executed in worker processes (one torch thread each) and
-a single progress bar in the parent counts their environment steps. ``ROUGHNAV_PROCESSES`` and
+``train.json`` (the spec, its hash, the sha256 of every simulation and learning source the
+run imported, wall time); a run whose ``train.json`` matches its spec and whose recorded
+sources are unchanged is loaded instead of trained again, so re-running a notebook cell or
+an interrupted notebook resumes where it stopped. Runs are executed in worker processes (one
+torch thread each, terminated if the parent dies) and a single progress bar in the parent
+counts their environment steps. ``ROUGHNAV_PROCESSES`` and
 ``ROUGHNAV_TORCH_THREADS`` set how many workers and how many torch threads each (a sweep sets
 them so that its points, run side by side, do not oversubscribe the CPUs).
 """
@@ -18,15 +20,17 @@ import json
 import multiprocessing as mp
 import os
 import shutil
+import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
-from roughnav.records import inputs_fingerprint, remove_stale_temporaries, source_files
+from roughnav.paths import PACKAGE_DIR
+from roughnav.records import remove_stale_temporaries, sha256_file
 
 TRAIN_RECORD = "train.json"
 EPISODES_FILE = "episodes.csv"
@@ -54,37 +58,63 @@ class RunSpec:
         return self.root / self.variant / f"seed{self.seed}"
 
     def spec_hash(self) -> str:
-        """Fingerprint of what the run depends on: its parameters and seed, the trainer's
-        source, and the sources of everything it simulates or learns with (roughnav.sim,
-        roughnav.envs, roughnav.agents, this module). Plots and evaluation code are not in
-        it, so changing them does not retrain."""
+        """Fingerprint of what the run is: its parameters and seed, the trainer and the
+        trainer's source. The code it ran is recorded beside it (:func:`training_code`)."""
         payload = {
             "variant": self.variant,
             "seed": self.seed,
             "params": dict(self.params),
             "trainer": self.trainer,
             "trainer_source": inspect.getsource(_resolve(self.trainer)),
-            "code": training_code_fingerprint(),
         }
         text = json.dumps(payload, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def is_done(self) -> bool:
+        """Whether the run's folder holds a model trained by this spec with the code as it is
+        now: every source file recorded in ``train.json`` still has its recorded sha256."""
         try:
             record = json.loads((self.run_dir / TRAIN_RECORD).read_text())
         except (OSError, ValueError):
             return False
-        return record.get("spec_hash") == self.spec_hash() and (self.run_dir / MODEL_FILE).exists()
+        if record.get("spec_hash") != self.spec_hash():
+            return False
+        if not (self.run_dir / MODEL_FILE).exists():
+            return False
+        code = record.get("code")
+        return isinstance(code, dict) and bool(code) and code == code_digests(code)
 
 
-def training_code_fingerprint() -> str:
-    """sha256 of the sources a trained agent depends on."""
-    files = [
-        p
-        for p in source_files()
-        if p.parent.name in ("sim", "envs", "agents") or p.name == "experiment.py"
-    ]
-    return inputs_fingerprint(files, {})
+TRAINING_PACKAGES = ("sim", "envs", "agents")
+"""roughnav's subpackages whose sources a trained agent depends on, with experiment.py."""
+
+
+def training_code() -> dict[str, str]:
+    """sha256 of every roughnav source under :data:`TRAINING_PACKAGES` (and experiment.py) that
+    this process has imported, by path relative to the package: what a training run recorded
+    after it finished has actually run. Adding or editing a module a trainer never imports
+    (another paper's env, say) leaves its agents up to date."""
+    files = []
+    for module in list(sys.modules.values()):
+        name = getattr(module, "__file__", None)
+        if not name:
+            continue
+        path = Path(name).resolve()
+        if not path.is_relative_to(PACKAGE_DIR) or path.suffix != ".py":
+            continue
+        rel = path.relative_to(PACKAGE_DIR)
+        if rel.parts[0] in TRAINING_PACKAGES or rel.as_posix() == "experiment.py":
+            files.append(rel.as_posix())
+    return code_digests(sorted(files))
+
+
+def code_digests(files: Iterable[str]) -> dict[str, str]:
+    """sha256 of each named source (relative to the package), ``"missing"`` if it is gone."""
+    out = {}
+    for rel in files:
+        path = PACKAGE_DIR / rel
+        out[rel] = sha256_file(path) if path.exists() else "missing"
+    return out
 
 
 def _resolve(trainer: str) -> Callable[..., dict[str, Any]]:
@@ -97,9 +127,24 @@ def _resolve(trainer: str) -> Callable[..., dict[str, Any]]:
 _COUNTER: Any = None
 
 
+def _die_with_parent() -> None:
+    """Ask Linux to SIGTERM this worker when its parent dies (a killed notebook or sweep must
+    not leave orphaned trainers holding the CPUs); a no-op elsewhere."""
+    import ctypes
+    import signal
+    import sys
+
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        except OSError:
+            pass
+
+
 def _init_worker(counter: Any) -> None:
     global _COUNTER
     _COUNTER = counter
+    _die_with_parent()
     import torch
 
     torch.set_num_threads(int(os.environ.get("ROUGHNAV_TORCH_THREADS", "1")))
@@ -124,6 +169,7 @@ def _run_one(spec: RunSpec) -> dict[str, Any]:
         "seed": spec.seed,
         "params": dict(spec.params),
         "spec_hash": spec.spec_hash(),
+        "code": training_code(),
         "wall_seconds": round(time.perf_counter() - t0, 2),
         "summary": summary,
     }

@@ -51,11 +51,29 @@ def check(folder: Path = NOTEBOOKS_DIR) -> list[str]:
     return problems
 
 
+def _stable_ids(nb: nbformat.NotebookNode, previous: Path) -> None:
+    """Give ``nb``'s cells the ids of the notebook at ``previous`` position by position, and
+    new cells an id derived from their content: nbformat draws random ids, and a notebook
+    rewritten with new ids for unchanged cells is a change to its inputs fingerprint."""
+    import hashlib
+
+    old = []
+    if previous.exists():
+        old = [c.get("id") for c in nbformat.read(previous, as_version=4).cells]
+    for i, cell in enumerate(nb.cells):
+        if i < len(old) and old[i]:
+            cell.id = old[i]
+        else:
+            cell.id = hashlib.sha1(f"{i}:{cell.source}".encode()).hexdigest()[:8]
+
+
 def sync(folder: Path = NOTEBOOKS_DIR) -> list[Path]:
-    """Regenerate each stripped ``.ipynb`` from its ``.py`` pair; returns the notebooks written."""
+    """Regenerate each stripped ``.ipynb`` from its ``.py`` pair; returns the notebooks written
+    (a notebook already in agreement with its pair is left byte for byte as it is)."""
     written = []
     for py in sorted(folder.glob("*.py")):
         nb = jupytext.read(py)
+        _stable_ids(nb, py.with_suffix(".ipynb"))
         nb.metadata["jupytext"] = {"formats": PAIR_FORMATS}
         nb.metadata["kernelspec"] = {
             "display_name": "Python 3 (ipykernel)",

@@ -71,3 +71,17 @@ def test_notebook_runs_at_smoke_profile(paper_id, tmp_path):
     assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")
     assert (job.out_dir / "metrics.json").exists()
     assert list(job.out_dir.glob("*.png")) and list(job.out_dir.glob("*.md"))
+
+
+def test_sync_of_an_agreeing_pair_leaves_the_notebook_as_it_is(copy):
+    before = (copy / "ddpg_mapless.ipynb").read_text()
+    assert notebooks.sync(copy) == []
+    assert (copy / "ddpg_mapless.ipynb").read_text() == before
+    # an edit rewrites the notebook, keeping the ids of the cells before it
+    py = copy / "ddpg_mapless.py"
+    py.write_text(py.read_text() + "\n# %%\nprint('new cell')\n")
+    assert notebooks.sync(copy) == [copy / "ddpg_mapless.ipynb"]
+    old = nbformat.reads(before, as_version=4).cells
+    new = nbformat.read(copy / "ddpg_mapless.ipynb", as_version=4).cells
+    assert [c.id for c in new[: len(old)]] == [c.id for c in old]
+    assert len(new) == len(old) + 1

@@ -50,3 +50,39 @@ class DecayingGaussianNoise(ActionNoise):
 
     def reset(self) -> None:
         """Episode boundaries do not change the schedule."""
+
+
+class LinearDecayGaussianNoise(ActionNoise):
+    """Gaussian action noise whose std falls linearly from ``sigma_start`` to ``sigma_end``
+    over ``decay_steps`` calls and then stays there.
+
+    Cimurs et al.'s TD3 code (``train_velodyne_td3.py``): ``expl_noise`` 1 → 0.1, reduced by
+    ``(1 - 0.1) / 500000`` every step. Draws from its own seeded generator.
+    """
+
+    def __init__(
+        self, size: int, sigma_start: float, sigma_end: float, decay_steps: int, seed: int = 0
+    ) -> None:
+        if not 0.0 <= sigma_end <= sigma_start:
+            raise ValueError(f"need 0 <= sigma_end <= sigma_start, got {sigma_end}, {sigma_start}")
+        if decay_steps < 1:
+            raise ValueError(f"decay_steps must be >= 1, got {decay_steps!r}")
+        super().__init__()
+        self.size = size
+        self.sigma_start, self.sigma_end, self.decay_steps = sigma_start, sigma_end, decay_steps
+        self.steps = 0
+        self._rng = np.random.default_rng(seed)
+
+    @property
+    def sigma(self) -> float:
+        """The current standard deviation."""
+        frac = min(self.steps / self.decay_steps, 1.0)
+        return float(self.sigma_start + frac * (self.sigma_end - self.sigma_start))
+
+    def __call__(self) -> np.ndarray:
+        sigma = self.sigma
+        self.steps += 1
+        return self._rng.normal(0.0, sigma, self.size)
+
+    def reset(self) -> None:
+        """Episode boundaries do not change the schedule."""

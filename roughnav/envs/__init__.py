@@ -53,6 +53,14 @@ PRESETS: tuple[EnvPreset, ...] = (
         "obstacles, 24-beam laser, RGB-D object detector, 5 yaw-rate actions; 29-D state",
     ),
     EnvPreset(
+        "roughnav/SkidSteerNav-v0",
+        "roughnav.envs.skid_steer:SkidSteerNavEnv",
+        500,
+        {"world": "B"},
+        "Junior et al. TD3 skid-steer navigation: Husky (PyBullet contact) or ICR / ideal "
+        "kinematics; world=A (24x28 m) | B (20x20 m) | C (14x14 m); 24-D state, eq. 11",
+    ),
+    EnvPreset(
         "roughnav/RoughTerrainNav-v0",
         "roughnav.envs.rough:RoughTerrainNavEnv",
         500,

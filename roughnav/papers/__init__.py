@@ -16,6 +16,7 @@ import yaml
 from roughnav.config import PROFILES, PaperConfig, ParameterError
 from roughnav.papers.ddpg_mapless import DdpgMaplessConfig
 from roughnav.papers.dqn_object_search import DqnObjectSearchConfig
+from roughnav.papers.td3_skid_steer import Td3SkidSteerConfig
 from roughnav.paths import NOTEBOOKS_DIR, PAPER_FACTS_DIR
 
 if TYPE_CHECKING:
@@ -78,6 +79,13 @@ REGISTRY: Mapping[str, Paper] = {
             DqnObjectSearchConfig,
             "roughnav.papers.dqn_object_search:evaluate_cli",
             "roughnav.papers.dqn_object_search:sweep_figures",
+        ),
+        Paper(
+            "td3_skid_steer",
+            "Júnior et al.: TD3 on a skid-steering Husky in three environment scales",
+            Td3SkidSteerConfig,
+            "roughnav.papers.td3_skid_steer:evaluate_cli",
+            "roughnav.papers.td3_skid_steer:sweep_figures",
         ),
     )
 }

@@ -174,16 +174,32 @@ def test_evaluate_cli_without_saved_agents_exits_2(tmp_path):
     assert bad.returncode == 2 and "env: unknown 'nope'" in bad.stderr
 
 
-def test_spec_hash_changes_with_parameters_and_training_code(monkeypatch):
-    import roughnav.experiment as experiment
-
+def test_spec_hash_changes_with_parameters(monkeypatch):
     config = dm.DdpgMaplessConfig.for_profile("smoke")
     spec = dm.run_specs(config, Path("/tmp/x"))[0]
     other = dm.run_specs(config.for_profile("smoke", overrides={"gamma": 0.9}), Path("/tmp/x"))[0]
     assert spec.spec_hash() != other.spec_hash()
-    before = spec.spec_hash()
-    monkeypatch.setattr(experiment, "training_code_fingerprint", lambda: "changed")
-    assert spec.spec_hash() != before
+    assert spec.spec_hash() == dm.run_specs(config, Path("/tmp/x"))[0].spec_hash()
+
+
+def test_a_run_is_stale_only_when_code_it_imported_changes(tmp_path, monkeypatch):
+    import json
+
+    import roughnav.experiment as experiment
+
+    small = {"steps_stage_a": 200, "steps_stage_b": 200}
+    config = dm.DdpgMaplessConfig.for_profile("smoke", overrides=small)
+    spec = next(s for s in dm.run_specs(config, tmp_path) if s.variant == "scratch")
+    experiment.run_all([spec], processes=1, progress=False)  # a fresh worker process
+    assert spec.is_done()
+    code = json.loads((spec.run_dir / "train.json").read_text())["code"]
+    assert "envs/mapless.py" in code and "experiment.py" in code
+    # another paper's env is not what this agent ran: adding or editing it keeps it up to date
+    assert "envs/skid_steer.py" not in code and "agents/td3.py" not in code
+    real = experiment.sha256_file
+    edited = experiment.PACKAGE_DIR / "envs" / "mapless.py"
+    monkeypatch.setattr(experiment, "sha256_file", lambda p: "edited" if p == edited else real(p))
+    assert not spec.is_done()
 
 
 def test_same_seed_trains_the_same_curriculum(tiny_agent, tmp_path):

@@ -1,0 +1,410 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # TD3 on a skid-steering Husky in environments of three scales
+#
+# *Júnior, Cerqueira, Conceição, Ribeiro, "TD3-Based Deep Reinforcement Learning for
+# Skid-Steering Robot Navigation in Multi-Scale Environments", applying the goal-driven TD3
+# method of Cimurs, Suh and Lee (IEEE RA-L 2022).*
+#
+# **The claim.** A Clearpath Husky — a skid-steer: it turns by letting its wheels slip — sees
+# 20 lidar distances, the goal in polar coordinates and its last command, and a TD3 policy
+# turns that into (v, ω). Trained in a 20 × 20 m world (B) the critic's Q values and loss
+# converge in about 8 h; in a sparse 24 × 28 m world (A) they never settle; in a 14 × 14 m
+# world with narrow passages (C) they take 26 h (Table I). The model trained in B reaches its
+# goals without collision in all three worlds (Figs. 9–11). The paper argues, without measuring
+# it, that slip makes the problem harder than for a differential drive, and reports that the
+# robot sometimes pauses near the goal.
+
+# %% tags=["parameters"]
+profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never the task)
+seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
+overrides = {}  # config overrides by field name, e.g. {"train_worlds": ["A", "B", "C"]}
+out_dir = "../results/td3_skid_steer/quick"  # where figures, tables, agents and metrics go
+
+# %% [markdown]
+# ## 1. The setup, as the paper states it
+
+# %%
+from pathlib import Path
+
+import pandas as pd
+from IPython.display import display
+
+from roughnav import papers, sweep
+from roughnav.envs import skid_steer as ss
+from roughnav.evaluation import Estimate, claims_table, interval_estimate, paper_vs_ours
+from roughnav.experiment import load_episodes, run_all
+from roughnav.papers import td3_skid_steer as td
+from roughnav.plotting import save_figure, use_style
+from roughnav.results import save_table, write_metrics
+
+use_style()
+out = Path(out_dir)
+paper = papers.get("td3_skid_steer")
+facts = paper.facts()
+config = papers.resolve("td3_skid_steer", profile, seeds, overrides)
+paper.setup_table()
+
+# %% [markdown]
+# Our configuration for this profile — every field with its source:
+
+# %%
+config.table()
+
+# %% [markdown]
+# ### Eq. 11 and the discount factor
+#
+# Away from the goal and the obstacles every step pays r = 1/d + cos θ + v − |ω|. Standing
+# still, facing the goal, at distance d pays 1/d + 1 **per step**, forever; arriving pays
+# +100 **once** and ends the episode. A time-out is not terminal (Cimurs' code bootstraps
+# through it), so the value of stopping short is (1/d + 1) / (1 − γ). Wherever that exceeds
+# 100 the optimal policy is *not* to arrive:
+
+# %%
+linger = pd.DataFrame(
+    [
+        {
+            "gamma": g,
+            "horizon 1/(1-gamma) (steps)": 1 / (1 - g),
+            "value of standing at 0.55 m": ss.lingering_value(g, 0.55),
+            "value of standing at 1.0 m": ss.lingering_value(g, 1.0),
+            "arriving": 100.0,
+        }
+        for g in (0.9, 0.95, 0.97, 0.99, 0.99999)
+    ]
+)
+save_table(linger, out, "eq11_lingering_value")
+linger.round(1)
+
+# %% [markdown]
+# With Cimurs' γ = 0.99999 standing 0.55 m from the goal is worth about 280,000 against
+# 100 for arriving, and even γ = 0.99 prefers it (282 > 100): eq. 11 as printed rewards
+# exactly the "pause near the goal" the paper reports as emergent. We train with γ = 0.95
+# (lingering worth 56 < 100), the largest round value below the break-even γ ≈ 0.97 with a
+# margin, and say so below. Section 8 measures how long our agents still dwell near the goal.
+#
+# ### Deviations from the paper
+#
+# 1. **Simulator.** PyBullet instead of ROS/Gazebo. The Husky is pybullet_data's URDF under
+#    velocity-controlled wheels and Coulomb wheel–ground friction (`roughnav.sim.robots.Husky`,
+#    120 Hz physics, 12 steps per 0.1 s action); the lidar is a 120-beam planar 360° scan at
+#    0.45 m, reduced to 20 sector minima (a VLP-16 has 16 rings; one plane suffices for solid
+#    obstacles taller than the scan).
+# 2. **Worlds.** Figs. 3–5 give no coordinates. Each world is one fixed layout drawn from the
+#    stated ingredients (size, "sparse", "denser", "narrow passages"): solid boxes and
+#    cylinders 0.8–2 m across, no hollow or thin objects (table in section 2).
+# 3. **Discount.** γ = 0.95 instead of Cimurs' 0.99999, for the reason above.
+# 4. **Goals.** "Gaussian around the start, radius growing": σ grows linearly from
+#    `goal_sigma_start` to `goal_sigma_end` over `curriculum_episodes` episodes (lengths
+#    unstated); test goals are drawn at the final σ. Goals keep 1 m from obstacles.
+# 5. **Action.** v = v_max a1 with reverse allowed, as eqs. 7/10 read (Cimurs' code maps a1 to
+#    [0, 1] m/s); v_max = 1 m/s and ω_max = 1 rad/s are Cimurs'.
+# 6. **Budget.** `quick` trains in B only, with smaller networks and far fewer steps (the
+#    config table has them); the exploration noise and the curriculum are shortened in
+#    proportion. `paper` trains in A, B and C with 800-600 networks on 5 seeds.
+# 7. **Seeds.** The paper reports one run per world; we train several seeds and aggregate
+#    with IQM and 95 % stratified-bootstrap CIs.
+
+# %% [markdown]
+# ## 2. The three environments
+
+# %%
+info = pd.DataFrame(
+    [
+        {
+            "world": i.world,
+            "size (m)": f"{i.size[0]:g} x {i.size[1]:g}",
+            "obstacles": i.obstacles,
+            "partition walls (narrow passages)": i.partitions,
+            "floor the robot's centre may use": round(i.free_share, 3),
+        }
+        for i in (ss.world_info(w) for w in td.WORLDS)
+    ]
+)
+save_table(info, out, "environments")
+info
+
+# %% [markdown]
+# ## 3. How much does the simulated Husky slip? χ and e from its own logs
+#
+# Mandow et al.'s ICR model (eqs. 2–5) relates tread speeds to body velocities through the
+# ICR coordinates; χ = L / (x_ICRr − x_ICRl) is 1 for a differential drive and lower the more
+# the treads slip, e ≠ 0 means asymmetry. We drive the simulated Husky on flat ground at
+# 18 (v, ω) commands, log its wheel speeds and body velocities for 2 s each after 1 s of
+# settling, and fit χ, e and y_ICRv by least squares (`estimate_icr_parameters`).
+
+# %%
+icr = td.icr_log(physics_hz=config.physics_hz)
+icr_model, icr_table = td.icr_fit(icr)
+save_table(icr_table, out, "icr_per_command")
+icr_summary = pd.DataFrame(
+    [
+        {"parameter": "chi (eq. 4)", "fitted": icr_model.chi, "ideal differential drive": 1.0},
+        {"parameter": "e (eq. 5)", "fitted": icr_model.e, "ideal differential drive": 0.0},
+        {"parameter": "y_ICRv (m)", "fitted": icr_model.y_icr, "ideal differential drive": 0.0},
+        {
+            "parameter": "chi spread over commands (min..max)",
+            "fitted": f"{icr_table['chi'].min():.3f}..{icr_table['chi'].max():.3f}",
+            "ideal differential drive": "1..1",
+        },
+    ]
+)
+save_table(icr_summary, out, "icr_fit")
+display(icr_summary)
+icr_table.round(3)
+
+# %% [markdown]
+# Read: the treads would turn the robot about 1/χ times faster than it turns if they rolled
+# without slip — Clearpath's controller widens its track by 1.875 for exactly this reason —
+# and χ changes with the command, the non-stationary action→motion map the paper argues
+# about.
+#
+# ## 4. Train
+#
+# One Husky run per (training environment, seed), plus the ideal differential drive in B on
+# the same task, budget and seeds (section 6). Gradient steps follow each episode, as many
+# as it had steps (Cimurs). A finished run is loaded, not retrained.
+
+# %%
+specs = td.run_specs(config, out / "agents")
+records = run_all(specs)
+cost = pd.DataFrame(
+    [
+        {
+            "run": r["variant"],
+            "seed": r["seed"],
+            "steps": config.total_steps,
+            "wall_s": r["wall_seconds"],
+            "steps_per_s": config.total_steps / r["wall_seconds"],
+        }
+        for r in records
+    ]
+)
+save_table(cost, out, "training_cost")
+cost
+
+# %% [markdown]
+# ### Figs. 6–8 analogues: average Q, maximum Q and critic loss
+#
+# Per training iteration (one per episode) the mean and the maximum of the TD targets over
+# its batches, and its mean critic loss — what Cimurs' code logs — binned by steps; mean and
+# min–max band over seeds.
+
+# %%
+q_stats = td.load_q_stats(specs)
+binned_q = td.bin_series(q_stats, ("q_avg", "q_max", "loss"), config.total_steps)
+husky_variants = [td.variant_name(w, "husky") for w in config.train_worlds]
+# the model tested everywhere: the paper's (trained in B), else the first one trained
+transfer_variant = "husky_B" if "B" in config.train_worlds else husky_variants[0]
+fig = td.plot_q_stats(binned_q, husky_variants)
+save_figure(fig, out, "fig6_7_8_q_stats")
+
+# %% [markdown]
+# ## 5. Table I analogue
+#
+# "Converged" by a stated rule (`td.converged`): between the fourth and the last fifth of
+# training the average Q moves by at most 10 % and the critic loss does not rise by more than
+# 10 %. Q values depend on γ and the reward scale, so ours (γ = 0.95) are not on the paper's
+# scale (Cimurs' γ); the verdict column is what compares.
+
+# %%
+t1_runs = td.table1(q_stats, records)
+save_table(t1_runs, out, "table1_per_run")
+t1 = td.table1_summary(t1_runs, facts["reported"])
+save_table(t1, out, "table1")
+t1
+
+# %% [markdown]
+# ## 6. Skid-steer against an ideal differential drive
+#
+# Same task, same budget and seeds; the only change is the robot: the Husky under contact
+# physics against a body of the same size moved by eq. 1 (χ = 1, no slip). Training-episode
+# success rate, return and average Q:
+
+# %%
+episodes = load_episodes(specs)
+curves = td.training_curves(episodes, config.total_steps)
+save_table(curves, out, "training_curves")
+fig = td.plot_robot_comparison(curves, binned_q)
+save_figure(fig, out, "husky_vs_diffdrive_training")
+
+# %% [markdown]
+# ## 7. Testing: the model trained in B, in A, B and C
+#
+# Greedy policies, `eval_episodes` fresh episodes per agent and world (seeds disjoint from
+# training, the same starts and goals for every agent), goals at the final σ of the
+# curriculum. A time-out is 500 steps.
+
+# %%
+per_seed = td.evaluate_runs(config, specs)
+save_table(per_seed, out, "test_per_seed")
+test = td.aggregate(per_seed)
+save_table(test, out, "test")
+test
+
+# %% [markdown]
+# ### Figs. 9–11 analogues: test trajectories of the model trained in B
+
+# %%
+b_model = next(s for s in specs if s.variant == transfer_variant).run_dir / "model.zip"
+traj = td.test_trajectories(b_model, n=8, seed=777, physics_hz=config.physics_hz)
+fig = td.plot_trajectories(traj)
+save_figure(fig, out, "fig9_10_11_trajectories")
+
+# %% [markdown]
+# ## 8. Pausing near the goal
+#
+# The paper saw the robot "pause near the goal before reaching it". We count, for every
+# successful test episode, the time spent within 1 m of the goal before arriving; a straight
+# drive at full speed spends 0.5 s there (1 m → 0.5 m at 1 m/s). `near_goal_excess_s` is the
+# time beyond that.
+
+# %%
+near = test[["variant", "world", "near_goal_s", "near_goal_s_ci", "near_goal_excess_s",
+             "near_goal_excess_s_ci", "time_s"]]  # fmt: skip
+save_table(near, out, "pause_near_goal")
+episodes_b = pd.concat([t.assign(world=w) for w, t in traj.items()], ignore_index=True)
+fig = td.plot_near_goal(episodes_b)
+save_figure(fig, out, "pause_near_goal")
+near
+
+# %% [markdown]
+# ## 9. The environment sweep
+#
+# Training in each environment in turn is a sweep over `train_worlds` —
+# `roughnav sweep td3_skid_steer --name envs` (or `make sweep PAPER=td3_skid_steer
+# NAME=envs`), defined in `notebooks/td3_skid_steer.sweeps.yaml`. Every point runs this notebook
+# training in one world; here we read the merged table when it exists at this profile.
+
+# %%
+merged = sweep.load_merged("td3_skid_steer", profile, "envs")
+if merged is None:
+    print(f"no merged envs sweep at profile {profile!r} yet; run: "
+          f"roughnav sweep td3_skid_steer --name envs --profile {profile}")  # fmt: skip
+    env_sweep = None
+else:
+    env_sweep = td.sweep_table(merged)
+    fig = td.plot_env_sweep(merged)
+    save_figure(fig, out, "fig6_7_8_env_sweep")
+    save_table(env_sweep, out, "env_sweep_table1")
+env_sweep
+
+# %% [markdown]
+# ## 10. The paper against ours
+
+# %%
+source = "papers/td3_skid_steer.yaml"
+
+
+def estimate(variant: str, world: str, metric: str):
+    part = per_seed[(per_seed["variant"] == variant) & (per_seed["world"] == world)]
+    return interval_estimate(part[metric].to_numpy())
+
+
+# Table I's convergence column, for every environment we trained in (here or in the sweep)
+conv = {row["world"]: row["converged_share"] for row in t1.to_dict("records")}
+if env_sweep is not None:
+    for row in env_sweep.to_dict("records"):
+        conv.setdefault(row["world"], row.get("converged", float("nan")))
+claim_rows = []
+for world, share in sorted(conv.items()):
+    expected = facts["reported"]["table1"][world]["converged"]
+    claim_rows.append(
+        (
+            f"environment {world}: training {'converges' if expected else 'does not converge'}"
+            " (Table I); ours: the majority verdict of our rule over seeds",
+            "converged" if expected else "not converged",
+            f"converged in {share:.0%} of seeds",
+            (share > 0.5) == expected,
+        )
+    )
+transfer = {w: (estimate(transfer_variant, w, "success"),
+                estimate(transfer_variant, w, "collision")) for w in td.WORLDS}  # fmt: skip
+if transfer_variant == "husky_B":
+    claim_rows.append(
+        (
+            "the model trained in B reaches the goal without collision in A, B and C "
+            "(Figs. 9-11); our bar: success IQM >= 0.9 and the collision CI's upper end < 0.1 "
+            "in each",
+            "reached, no collisions",
+            "; ".join(f"{w}: success {s}, collision {c}" for w, (s, c) in transfer.items()),
+            all(s.value >= 0.9 and c.high < 0.1 for s, c in transfer.values()),
+        )
+    )
+if "diffdrive_B" in set(per_seed["variant"]):
+    husky_b, diff_b = transfer["B"][0], estimate("diffdrive_B", "B", "success")
+    claim_rows.append(
+        (
+            "skid-steer slip makes TD3's task harder than a differential drive's (Sec. III-A, "
+            "argued); ours: test success in B, CIs apart",
+            "argued, not measured",
+            f"Husky {husky_b}, ideal diff drive {diff_b}",
+            diff_b.n_runs >= 2 and diff_b.low > husky_b.high,
+        )
+    )
+home = transfer_variant[-1]  # the world the tested model was trained in
+home_rows = (per_seed["variant"] == transfer_variant) & (per_seed["world"] == home)
+excess_values = per_seed.loc[home_rows, "near_goal_excess_s"].dropna().to_numpy()
+nan = float("nan")
+excess = interval_estimate(excess_values) if len(excess_values) else Estimate(nan, nan, nan, 0)
+claim_rows.append(
+    (
+        "the robot pauses near the goal before reaching it (Sec. V-A); ours: the CI of the "
+        "time within 1 m beyond a straight drive's 0.5 s lies above 1 s",
+        "observed in some cases",
+        f"{excess} s excess",
+        excess.low > 1.0,
+    )
+)
+numbers = paper_vs_ours(
+    [
+        (f"{world}: {name} at the end of training (Table I)",
+         facts["reported"]["table1"][world][key],
+         interval_estimate(t1_runs.loc[t1_runs["world"] == world, key].to_numpy()))
+        for world in sorted(set(t1_runs["world"]))
+        for key, name in (("q_max", "Q max"), ("q_avg", "Q avg"), ("loss", "critic loss"))
+    ],
+    tolerance=0.15,
+    source=source,
+)  # fmt: skip
+verdicts = pd.concat([numbers, claims_table(claim_rows, source=source)], ignore_index=True)
+save_table(verdicts, out, "reported_vs_ours")
+success_b = transfer["B"][0]  # the tested model's success in B, the headline
+extra_metrics = (
+    {"success_diffdrive_B": diff_b.value} if "diffdrive_B" in set(per_seed["variant"]) else {}
+)
+write_metrics(
+    out,
+    {
+        **{f"success_{w}": transfer[w][0].value for w in td.WORLDS},
+        **{f"collision_{w}": transfer[w][1].value for w in td.WORLDS},
+        "chi": icr_model.chi,
+        "e": icr_model.e,
+        "near_goal_excess_s": excess.value,
+        **extra_metrics,
+    },
+    headline="success_B",
+    ci=(success_b.low, success_b.high),
+    sweep_metrics=td.sweep_rows(per_seed, t1_runs, binned_q),
+)
+verdicts
+
+# %% [markdown]
+# ## Exercises
+#
+# 1. Train with Cimurs' γ = 0.99999 (`overrides={"gamma": 0.99999}`): does the agent still
+#    arrive, or does it stop short as section 1 predicts?
+# 2. Swap the physics for the ICR kinematic model (`ss.SkidSteerNavEnv(robot="icr",
+#    icr_model=icr_model)` with the χ fitted in section 3): how close are the learning curves
+#    to the Husky's, at what fraction of the cost per step?
+# 3. Lower the wheel friction (`roughnav.sim.robots.Husky(wheel_friction=0.5)`): how do χ
+#    and the success rate change?

@@ -1,0 +1,341 @@
+"""td3_skid_steer: eq. 11, the 24-D state, the A/B/C layouts, the goal curriculum, the TD3
+statistics, the ICR fit, the convergence rule, run specs and the CLI."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import roughnav  # noqa: F401
+from roughnav import papers
+from roughnav.agents.noise import LinearDecayGaussianNoise
+from roughnav.config import ParameterError
+from roughnav.envs import skid_steer as ss
+from roughnav.envs.rewards import StepContext
+from roughnav.papers import td3_skid_steer as td
+from roughnav.sim.arenas import generate_layout
+from roughnav.sim.robots import Husky, IcrKinematicModel
+
+
+def ctx(**kw):
+    base = dict(distance=2.0, prev_distance=2.1, heading_error=0.0, min_range=3.0, clearance=3.0,
+                reached=False, collided=False, flipped=False, v=0.5, omega=0.0, v_max=1.0,
+                omega_max=1.0, dt=0.1)  # fmt: skip
+    base.update(kw)
+    return StepContext(**base)
+
+
+# -- eq. 11 -----------------------------------------------------------------------------------
+
+
+def test_eq11_hand_computed_cases():
+    r = ss.Td3Reward()
+    # 1/d + cos(theta) + v - |omega| = 1/2 + 1 + 0.5 - 0 = 2.0
+    assert sum(r(ctx()).values()) == pytest.approx(2.0)
+    # d = 4, theta = 60 deg, v = 0.2, omega = -0.8: 0.25 + 0.5 + 0.2 - 0.8 = 0.15
+    terms = r(ctx(distance=4.0, heading_error=math.radians(60), v=0.2, omega=-0.8))
+    assert terms["distance"] == pytest.approx(0.25)
+    assert terms["heading"] == pytest.approx(0.5)
+    assert terms["turn"] == pytest.approx(-0.8)
+    assert sum(terms.values()) == pytest.approx(0.15)
+    # facing away and reversing: 1 + (-1) + (-1) - 0 = -1
+    assert sum(r(ctx(distance=1.0, heading_error=math.pi, v=-1.0)).values()) == pytest.approx(-1)
+    assert sum(r(ctx(reached=True, distance=0.4)).values()) == 100.0
+    assert sum(r(ctx(collided=True)).values()) == -100.0
+    # the goal outranks a collision in the same step (Cimurs' get_reward: target first)
+    assert sum(r(ctx(reached=True, collided=True, distance=0.4)).values()) == 100.0
+
+
+def test_lingering_value_break_even():
+    # standing at 0.5 m facing the goal pays 3 per step: 3 / (1 - gamma)
+    assert ss.lingering_value(0.95, 0.5) == pytest.approx(60.0)
+    assert ss.lingering_value(0.97, 0.5) == pytest.approx(100.0)
+    assert ss.lingering_value(0.99999, 0.5) > 1e5
+
+
+def test_env_reward_terms_match_eq11_and_collision_at_0_7_m():
+    env = ss.SkidSteerNavEnv(world="B", robot="diffdrive")
+    env.reset(seed=0)
+    _, reward, terminated, _, info = env.step(np.array([0.6, -0.3], dtype=np.float32))
+    d, theta = info["distance"], env.goal_polar(env.robot.state())[1]
+    if not terminated:
+        assert reward == pytest.approx(1 / d + math.cos(theta) + 0.6 - 0.3, rel=1e-5)
+    # 0.65 m from the west wall (obstacles keep 2 m from walls): a collision, -100, the end
+    hx = 0.5 * ss.WORLD_SPECS["B"].size_x
+    env.robot.reset(-hx + 0.65, 0.0, 0.0)
+    assert env.arena.distance(-hx + 0.65, 0.0) == pytest.approx(0.65, abs=1e-6)
+    _, reward, terminated, _, info = env.step(np.zeros(2, dtype=np.float32))
+    assert info["collision"] and terminated and reward == -100.0
+    assert info["clearance"] == pytest.approx(0.65, abs=1e-6)
+    # 0.75 m away is no collision
+    env.reset(seed=0)
+    env.robot.reset(-hx + 0.75, 0.0, 0.0)
+    _, _, terminated, _, info = env.step(np.zeros(2, dtype=np.float32))
+    assert not info["collision"]
+    env.close()
+
+
+# -- the 24-D state ---------------------------------------------------------------------------
+
+
+def _clear_cone(layout, hx):
+    """(x0, y) from which every beam of sector 10 (0..15 deg) reaches the east wall unblocked."""
+    for x0 in (4.0, 6.0, 8.0):
+        for y in np.linspace(-0.5 * layout.size_y + 1, 0.5 * layout.size_y - 4, 100):
+            ok = all(
+                np.all(np.asarray(layout.distance(xs, y + (xs - x0) * math.tan(a))) >= 0.2)
+                for a in np.radians([0, 3, 6, 9, 12, 15])
+                for xs in [np.linspace(x0, hx - 0.5, 100)]
+            )
+            if ok and layout.distance(x0, y) > ss.COLLISION_DISTANCE:
+                return x0, float(y)
+    raise AssertionError("no clear view of the east wall")
+
+
+def test_observation_layout_24_values_against_known_geometry():
+    env = ss.SkidSteerNavEnv(world="B", robot="diffdrive")
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (24,) and env.observation_space.shape == (24,)
+    assert obs.dtype == np.float32 and env.observation_space.contains(obs)
+    layout = env.arena.layout
+    hx = 0.5 * layout.size_x
+    x0, y = _clear_cone(layout, hx)
+    env.robot.reset(x0, y, 0.0)  # facing +x: the east wall is hx - x0 ahead
+    obs = env.set_goal((x0 + 3.0, y + 4.0))
+    # 20 sectors of 18 deg from straight behind, counter-clockwise: sector 10 spans 0..15 deg,
+    # its minimum is the perpendicular distance to the wall
+    assert obs[10] == pytest.approx((hx - x0) / ss.MAX_RANGE, abs=2e-3)
+    assert np.all(obs[:20] >= 0.0) and np.all(obs[:20] <= 1.0)
+    assert obs[20] == pytest.approx(5.0 / ss.MAX_RANGE, abs=1e-5)  # hypot(3, 4) / 10
+    assert obs[21] == pytest.approx(math.atan2(4.0, 3.0) / math.pi, abs=1e-5)  # left positive
+    np.testing.assert_array_equal(obs[22:], [0.0, 0.0])  # no action yet
+    obs, *_ = env.step(np.array([0.5, -0.25], dtype=np.float32))
+    np.testing.assert_allclose(obs[22:], [0.5, -0.25])
+    env.close()
+
+
+def test_layout_sizes_and_contents():
+    sizes = {w: (s.size_x, s.size_y) for w, s in ss.WORLD_SPECS.items()}
+    assert sizes == {"A": (24.0, 28.0), "B": (20.0, 20.0), "C": (14.0, 14.0)}
+    for world, spec in ss.WORLD_SPECS.items():
+        layout = generate_layout(spec, np.random.default_rng(ss.WORLD_LAYOUT_SEEDS[world]))
+        assert (layout.size_x, layout.size_y) == sizes[world]
+        assert {o.shape for o in layout.obstacles} <= {"box", "cylinder"}  # solid, no hollows
+    info = {w: ss.world_info(w) for w in "ABC"}
+    assert info["A"].free_share > info["B"].free_share > info["C"].free_share  # A sparsest
+    assert info["C"].partitions == 2 and info["A"].partitions == info["B"].partitions == 0
+    # the same seed always gives the same world
+    env1, env2 = (
+        ss.SkidSteerNavEnv(world="C", robot="diffdrive"),
+        ss.SkidSteerNavEnv(world="C", robot="diffdrive"),
+    )
+    env1.reset(seed=0)
+    env2.reset(seed=5)
+    assert env1.arena.layout == env2.arena.layout
+    env1.close()
+    env2.close()
+
+
+def test_goal_curriculum_grows_sigma_and_goals_keep_rules():
+    cur = ss.GoalCurriculum(1.0, 3.0, episodes=10)
+    assert [cur.sigma(k) for k in (0, 5, 10, 50)] == pytest.approx([1.0, 2.0, 3.0, 3.0])
+    assert ss.GoalCurriculum(1.0, 3.0, episodes=0).sigma(0) == 3.0
+    with pytest.raises(ValueError, match="sigma_start"):
+        ss.GoalCurriculum(3.0, 1.0)
+    env = ss.SkidSteerNavEnv(world="B", robot="diffdrive", goal_sigma=(1.0, 3.0),
+                             curriculum_episodes=4)  # fmt: skip
+    sigmas, distances = [], []
+    for k in range(8):
+        _, info = env.reset(seed=k)
+        sigmas.append(info["goal_sigma"])
+        s = env.robot.state()
+        distances.append(math.dist(env.goal, (s.x, s.y)))
+        assert env.arena.distance(*env.goal) >= ss.FREE_CLEARANCE
+    assert sigmas == pytest.approx([1.0, 1.5, 2.0, 2.5, 3.0, 3.0, 3.0, 3.0])
+    assert min(distances) >= ss.MIN_GOAL_DISTANCE
+    env.close()
+
+
+def test_bad_env_arguments_are_named():
+    with pytest.raises(ValueError, match="world"):
+        ss.SkidSteerNavEnv(world="D")
+    with pytest.raises(ValueError, match="robot"):
+        ss.SkidSteerNavEnv(robot="tank")
+
+
+def test_same_seed_same_husky_rollout():
+    def rollout():
+        env = ss.SkidSteerNavEnv(world="B", robot="husky")
+        obs, _ = env.reset(seed=3)
+        rng = np.random.default_rng(0)
+        out = [obs]
+        for _ in range(15):
+            obs, *_ = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+            out.append(obs)
+        env.close()
+        return np.array(out)
+
+    np.testing.assert_array_equal(rollout(), rollout())
+
+
+def test_icr_switch_robot_turns_as_its_model_says():
+    model = IcrKinematicModel(track_width=Husky.TRACK_WIDTH, chi=0.5, e=0.0)
+    env = ss.SkidSteerNavEnv(world="B", robot="icr", icr_model=model)
+    env.reset(seed=0)
+    env.robot.apply(0.0, 0.8)  # the controller inverts the model: the command is executed
+    assert env.robot.state().omega == pytest.approx(0.8)
+    env.close()
+
+
+# -- TD3 and its statistics --------------------------------------------------------------------
+
+
+def test_linear_decay_noise_schedule():
+    noise = LinearDecayGaussianNoise(2, 1.0, 0.1, decay_steps=10, seed=0)
+    sigmas = []
+    for _ in range(12):
+        sigmas.append(noise.sigma)
+        noise()
+    assert sigmas[0] == 1.0 and sigmas[5] == pytest.approx(0.55)
+    assert sigmas[10:] == pytest.approx([0.1, 0.1])
+    with pytest.raises(ValueError):
+        LinearDecayGaussianNoise(2, 0.1, 1.0, 10)
+
+
+def test_qstat_td3_records_one_row_per_episode_and_round_trips(tmp_path):
+    from roughnav.agents.td3 import QStatTD3
+
+    env = td.make_env("B", "diffdrive")
+    model = QStatTD3("MlpPolicy", env, learning_starts=50, batch_size=16, train_freq=(1, "episode"),
+                     gradient_steps=-1, policy_kwargs={"net_arch": [16, 16]}, seed=0)  # fmt: skip
+    model.learn(400)
+    stats = pd.DataFrame(model.q_stats)
+    assert len(stats) >= 1
+    assert stats["gradient_steps"].sum() == stats["updates"].iloc[-1] == model._n_updates
+    assert (stats["q_max"] >= stats["q_avg"]).all() and (stats["loss"] >= 0).all()
+    model.save(tmp_path / "m.zip")
+    loaded = QStatTD3.load(tmp_path / "m.zip", device="cpu")
+    assert loaded.q_stats == []  # not saved with the model
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_allclose(loaded.predict(obs, deterministic=True)[0],
+                               model.predict(obs, deterministic=True)[0])  # fmt: skip
+    env.close()
+
+
+# -- analysis ---------------------------------------------------------------------------------
+
+
+def test_icr_fit_recovers_known_parameters():
+    truth = IcrKinematicModel(track_width=Husky.TRACK_WIDTH, chi=0.55, e=0.05, y_icr=-0.1)
+    rows = []
+    for v_cmd, w_cmd in ((0.5, 0.5), (0.3, -1.0), (0.0, 1.0), (0.8, 0.0)):
+        left, right = v_cmd - 0.4 * w_cmd, v_cmd + 0.4 * w_cmd
+        v, v_lat, omega = truth.forward(left, right)
+        rows += [dict(v_cmd=v_cmd, omega_cmd=w_cmd, v_left=left, v_right=right, v=v,
+                      v_lat=v_lat, omega=omega)] * 3  # fmt: skip
+    model, table = td.icr_fit(pd.DataFrame(rows))
+    assert (model.chi, model.e, model.y_icr) == pytest.approx((0.55, 0.05, -0.1), abs=1e-9)
+    assert table.loc[table["omega_cmd"] != 0, "chi"].to_numpy() == pytest.approx(0.55)
+    assert math.isnan(table.loc[table["omega_cmd"] == 0, "chi"].iloc[0])
+
+
+def test_simulated_husky_slips_as_its_controller_assumes():
+    commands = ((0.5, 0.5), (0.5, -0.5), (0.0, 1.0), (0.0, -1.0))  # symmetric: e near 0
+    log = td.icr_log(commands=commands, settle_s=0.5, log_s=0.5)
+    model, _ = td.icr_fit(log)
+    # the controller widens the track 1.875 x, so chi is near 1 / 1.875 = 0.53
+    assert 0.4 < model.chi < 0.7 and abs(model.e) < 0.1
+
+
+def _stats(q, loss):
+    t = np.arange(1, len(q) + 1) * 100
+    return pd.DataFrame({"timestep": t, "q_avg": q, "loss": loss})
+
+
+def test_convergence_rule():
+    flat = _stats(np.r_[np.linspace(0, 50, 50), np.full(50, 50.0)], np.full(100, 10.0))
+    assert td.converged(flat)["converged"]
+    drifting = _stats(np.linspace(0, 100, 100), np.full(100, 10.0))
+    r = td.converged(drifting)
+    # fifths of 20 iterations: mean Q 100 * 89.5 / 99 (last) against 100 * 69.5 / 99
+    assert not r["converged"] and r["q_change"] == pytest.approx(20 / 89.5)
+    rising_loss = _stats(np.full(100, 50.0), np.linspace(10, 30, 100))
+    assert not td.converged(rising_loss)["converged"]
+    assert not td.converged(_stats(np.array([]), np.array([])))["converged"]
+
+
+def test_run_specs_and_config_errors(tmp_path):
+    quick = papers.resolve("td3_skid_steer", "quick")
+    assert [s.variant for s in td.run_specs(quick, tmp_path)] == [
+        "husky_B", "husky_B", "diffdrive_B", "diffdrive_B"]  # fmt: skip
+    only_a = papers.resolve("td3_skid_steer", "quick", overrides={"train_worlds": ["A"]})
+    assert {s.variant for s in td.run_specs(only_a, tmp_path)} == {"husky_A"}
+    paper = papers.resolve("td3_skid_steer", "paper")
+    assert paper.net_arch == (800, 600) and len(paper.seeds) == 5
+    assert {s.variant for s in td.run_specs(paper, tmp_path)} == {
+        "husky_A", "husky_B", "husky_C", "diffdrive_B"}  # fmt: skip
+    with pytest.raises(ParameterError, match="train_worlds"):
+        papers.resolve("td3_skid_steer", "quick", overrides={"train_worlds": ["D"]})
+    with pytest.raises(ParameterError, match="compare_robots"):
+        papers.resolve("td3_skid_steer", "quick", overrides={"compare_robots": ["tank"]})
+
+
+def test_evaluate_cli_errors_name_the_parameter(tmp_path, monkeypatch):
+    with pytest.raises(ParameterError, match="env"):
+        td.evaluate_cli("quick", "D", 1, 0)
+    with pytest.raises(ParameterError, match="agent"):
+        td.evaluate_cli("quick", "B", 1, 0, agent="tank_B")
+    monkeypatch.setattr("roughnav.paths.RESULTS_DIR", tmp_path)
+    with pytest.raises(ParameterError, match="no saved agents"):
+        td.evaluate_cli("quick", "B", 1, 0)
+
+
+def test_episode_metrics_and_near_goal_excess():
+    table = pd.DataFrame(
+        [
+            dict(outcome="success", time_s=4.0, path_m=3.0, near_goal_s=2.5,
+                 near_goal_excess_s=2.0),
+            dict(outcome="collision", time_s=1.0, path_m=1.0, near_goal_s=0.0,
+                 near_goal_excess_s=float("nan")),
+            dict(outcome="timeout", time_s=50.0, path_m=9.0, near_goal_s=0.0,
+                 near_goal_excess_s=float("nan")),
+            dict(outcome="success", time_s=2.0, path_m=1.0, near_goal_s=0.5,
+                 near_goal_excess_s=0.0),
+        ]
+    )  # fmt: skip
+    m = td.episode_metrics(table)
+    assert (m["success"], m["collision"], m["timeout"]) == (0.5, 0.25, 0.25)
+    assert (m["time_s"], m["path_m"], m["near_goal_s"], m["near_goal_excess_s"]) == (
+        3.0, 2.0, 1.5, 1.0)  # fmt: skip
+
+
+def test_near_obstacle_exploration_spells():
+    from roughnav.agents.td3 import NearObstacleExploration
+
+    rule = NearObstacleExploration(slice(0, 2), scale=10.0, distance=0.95, probability=1.0, seed=0)
+    far = np.array([0.5, 0.5, 0.01], dtype=np.float32)  # entry 2 is not "front"
+    assert rule(far) is None
+    near = np.array([0.09, 0.5, 0.5], dtype=np.float32)  # 0.9 m < 0.95 m
+    spell = [rule(near)]
+    while rule.remaining > 0:
+        spell.append(rule(far))  # a spell, once started, runs on wherever the robot goes
+    assert 8 <= len(spell) < 15
+    assert all(a[0] == -1.0 and a[1] == spell[0][1] for a in spell)
+    assert rule(far) is None
+    never = NearObstacleExploration(slice(0, 2), 10.0, 0.95, probability=0.0)
+    assert never(near) is None
+
+
+def test_trainer_stores_the_near_obstacle_actions_it_takes(tmp_path):
+    from roughnav.agents.td3 import NearObstacleExploration, QStatTD3
+
+    env = td.make_env("B", "diffdrive")
+    model = QStatTD3("MlpPolicy", env, learning_starts=10, batch_size=8, train_freq=(1, "episode"),
+                     gradient_steps=-1, policy_kwargs={"net_arch": [8]}, seed=0)  # fmt: skip
+    # distance 20 m: always "near", probability 1: every action is a reversing spell
+    model.near_obstacle = NearObstacleExploration(slice(7, 13), 10.0, 20.0, probability=1.0)
+    model.learn(30)
+    actions = model.replay_buffer.actions[: model.replay_buffer.pos, 0]
+    assert np.all(actions[:, 0] == -1.0)
+    env.close()
