@@ -83,14 +83,22 @@ linger = pd.DataFrame(
     ]
 )
 save_table(linger, out, "eq11_lingering_value")
+print(
+    f"break-even gamma at the goal radius ({ss.GOAL_RADIUS} m): "
+    f"{ss.break_even_gamma():.4f}; we train with gamma = {config.gamma}, where standing at "
+    f"0.55 m is worth {ss.lingering_value(config.gamma, 0.55):.1f} against 100 for arriving"
+)
 linger.round(1)
 
 # %% [markdown]
-# With Cimurs' γ = 0.99999 standing 0.55 m from the goal is worth about 280,000 against
-# 100 for arriving, and even γ = 0.99 prefers it (282 > 100): eq. 11 as printed rewards
-# exactly the "pause near the goal" the paper reports as emergent. We train with γ = 0.95
-# (lingering worth 56 < 100), the largest round value below the break-even γ ≈ 0.97 with a
-# margin, and say so below. Section 8 measures how long our agents still dwell near the goal.
+# With Cimurs' γ = 0.99999 standing just outside the goal radius is worth thousands of times
+# more than arriving, and even γ = 0.99 prefers it: eq. 11 as printed rewards exactly the
+# "pause near the goal" the paper reports as emergent. We train with γ = 0.97, the
+# break-even at the goal radius (printed above): arriving still pays, but only just, so
+# pauses near the goal are to be expected —
+# section 8 measures them. A lower γ would make arriving clearly better but shortens the
+# horizon, 1/(1 − γ) steps: at 0.95, 20 steps or 2 m at full speed, too short to see past
+# an obstacle standing between the robot and its goal.
 #
 # ### Deviations from the paper
 #
@@ -102,7 +110,7 @@ linger.round(1)
 # 2. **Worlds.** Figs. 3–5 give no coordinates. Each world is one fixed layout drawn from the
 #    stated ingredients (size, "sparse", "denser", "narrow passages"): solid boxes and
 #    cylinders 0.8–2 m across, no hollow or thin objects (table in section 2).
-# 3. **Discount.** γ = 0.95 instead of Cimurs' 0.99999, for the reason above.
+# 3. **Discount.** γ = 0.97 instead of Cimurs' 0.99999, for the reason above.
 # 4. **Goals.** "Gaussian around the start, radius growing": σ grows linearly from
 #    `goal_sigma_start` to `goal_sigma_end` over `curriculum_episodes` episodes (lengths
 #    unstated); test goals are drawn at the final σ. Goals keep 1 m from obstacles.
@@ -213,7 +221,7 @@ save_figure(fig, out, "fig6_7_8_q_stats")
 #
 # "Converged" by a stated rule (`td.converged`): between the fourth and the last fifth of
 # training the average Q moves by at most 10 % and the critic loss does not rise by more than
-# 10 %. Q values depend on γ and the reward scale, so ours (γ = 0.95) are not on the paper's
+# 10 %. Q values depend on γ and the reward scale, so ours (γ = 0.97) are not on the paper's
 # scale (Cimurs' γ); the verdict column is what compares.
 
 # %%
@@ -256,7 +264,10 @@ test
 
 # %%
 b_model = next(s for s in specs if s.variant == transfer_variant).run_dir / "model.zip"
-traj = td.test_trajectories(b_model, n=8, seed=777, physics_hz=config.physics_hz)
+sigma = (config.goal_sigma_start, config.goal_sigma_end)
+traj = td.sample_trajectories(
+    b_model, n=8, seed=777, physics_hz=config.physics_hz, goal_sigma=sigma
+)
 fig = td.plot_trajectories(traj)
 save_figure(fig, out, "fig9_10_11_trajectories")
 
@@ -310,18 +321,20 @@ def estimate(variant: str, world: str, metric: str):
     return interval_estimate(part[metric].to_numpy())
 
 
-# Table I's convergence column, for every environment we trained in (here or in the sweep)
-conv = {row["world"]: row["converged_share"] for row in t1.to_dict("records")}
-if env_sweep is not None:
-    for row in env_sweep.to_dict("records"):
-        conv.setdefault(row["world"], row.get("converged", float("nan")))
+# Table I per run, for every environment trained in here or, failing that, in the sweep
+t1_all = t1_runs
+if merged is not None:
+    from_sweep = td.sweep_table1_runs(merged)
+    t1_all = pd.concat([t1_runs, from_sweep[~from_sweep["world"].isin(t1_runs["world"])]])
+conv = t1_all.groupby("world")["converged"].mean().to_dict()
 claim_rows = []
 for world, share in sorted(conv.items()):
     expected = facts["reported"]["table1"][world]["converged"]
     claim_rows.append(
         (
             f"environment {world}: training {'converges' if expected else 'does not converge'}"
-            " (Table I); ours: the majority verdict of our rule over seeds",
+            " (Table I); ours: the majority verdict of our rule over seeds"
+            + ("" if world in set(t1_runs["world"]) else " (from the envs sweep)"),
             "converged" if expected else "not converged",
             f"converged in {share:.0%} of seeds",
             (share > 0.5) == expected,
@@ -369,8 +382,8 @@ numbers = paper_vs_ours(
     [
         (f"{world}: {name} at the end of training (Table I)",
          facts["reported"]["table1"][world][key],
-         interval_estimate(t1_runs.loc[t1_runs["world"] == world, key].to_numpy()))
-        for world in sorted(set(t1_runs["world"]))
+         interval_estimate(t1_all.loc[t1_all["world"] == world, key].to_numpy()))
+        for world in sorted(set(t1_all["world"]))
         for key, name in (("q_max", "Q max"), ("q_avg", "Q avg"), ("loss", "critic loss"))
     ],
     tolerance=0.15,

@@ -68,6 +68,9 @@ MIN_GOAL_DISTANCE = 1.0
 FREE_CLEARANCE = 1.0
 """Starts and goals keep this distance from obstacles (m): the collision distance + 0.3 m."""
 ROBOTS = ("husky", "icr", "diffdrive")
+GOAL_SIGMA = (1.5, 3.5)
+"""Default σ of the goal Gaussian at the first and after the last curriculum episode (m);
+the test goals use the second."""
 
 WORLD_SPECS: dict[str, ArenaSpec] = {
     "A": ArenaSpec(
@@ -127,6 +130,12 @@ def lingering_value(gamma: float, distance: float = GOAL_RADIUS) -> float:
     return (1.0 / distance + 1.0) / (1.0 - gamma)
 
 
+def break_even_gamma(distance: float = GOAL_RADIUS, arrival: float = 100.0) -> float:
+    """The γ at which standing at ``distance`` facing the goal is worth exactly arriving:
+    (1/d + 1) / (1 − γ) = ``arrival``; above it eq. 11 pays more for stopping short."""
+    return 1.0 - (1.0 / distance + 1.0) / arrival
+
+
 @dataclass(frozen=True)
 class GoalCurriculum:
     """Goals at the start plus N(0, σ² I), σ growing linearly over episodes (Sec. III-E).
@@ -136,8 +145,8 @@ class GoalCurriculum:
         episodes: episodes over which σ grows (0: σ_end from the first episode on).
     """
 
-    sigma_start: float = 1.5
-    sigma_end: float = 4.0
+    sigma_start: float = GOAL_SIGMA[0]
+    sigma_end: float = GOAL_SIGMA[1]
     episodes: int = 0
 
     def __post_init__(self) -> None:
@@ -201,7 +210,7 @@ class SkidSteerNavEnv(FlatNavEnv):
         *,
         world: str = "B",
         robot: str = "husky",
-        goal_sigma: tuple[float, float] = (1.5, 4.0),
+        goal_sigma: tuple[float, float] = GOAL_SIGMA,
         curriculum_episodes: int = 0,
         icr_model: IcrKinematicModel | None = None,
         physics_hz: float = 120.0,

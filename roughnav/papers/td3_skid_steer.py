@@ -66,10 +66,10 @@ class Td3SkidSteerConfig(PaperConfig):
     )
     learning_rate: float = param(1e-3, "Adam learning rate, actor and critics", "Cimurs")
     gamma: float = param(
-        0.95,
+        0.97,
         "discount factor",
         "deviation: Cimurs uses 0.99999; with eq. 11 any gamma above 0.97 makes stopping "
-        "short of the goal worth more than arriving (see the notebook)",
+        "short of the goal worth more than arriving (see the notebook); 0.97 is the break-even",
     )
     tau: float = param(0.005, "soft target-update rate", "Cimurs")
     policy_noise: float = param(0.2, "target policy smoothing noise std", "Cimurs")
@@ -97,7 +97,7 @@ class Td3SkidSteerConfig(PaperConfig):
         1.5, "sigma of the goal Gaussian around the start, first episode (m)", "unstated; ours"
     )
     goal_sigma_end: float = param(
-        4.0, "sigma of the goal Gaussian once the curriculum is over (m); also the test goals",
+        3.5, "sigma of the goal Gaussian once the curriculum is over (m); also the test goals",
         "unstated; ours (Cimurs' goals are up to ~10 m away in a 10 x 10 m world)",
     )  # fmt: skip
     curriculum_episodes: int = param(
@@ -132,9 +132,9 @@ class Td3SkidSteerConfig(PaperConfig):
             "seeds": (0, 1),
             "train_worlds": ("B",),
             "total_steps": 60_000,
-            "net_arch": (64, 64),
+            "net_arch": (128, 128),
             "expl_decay_steps": 30_000,
-            "curriculum_episodes": 300,
+            "curriculum_episodes": 250,
             "eval_episodes": 50,
         },
         "paper": {},
@@ -217,7 +217,7 @@ def make_env(
     robot: str,
     *,
     curriculum_episodes: int = 0,
-    goal_sigma: tuple[float, float] = (1.5, 4.0),
+    goal_sigma: tuple[float, float] = (1.5, 3.5),
     physics_hz: float = 120.0,
 ) -> Any:
     """The registered env with its 500-step limit."""
@@ -348,7 +348,7 @@ def run_episodes(
     n_episodes: int,
     seed: int,
     physics_hz: float = 120.0,
-    goal_sigma: tuple[float, float] = (1.5, 4.0),
+    goal_sigma: tuple[float, float] = (1.5, 3.5),
 ) -> pd.DataFrame:
     """``n_episodes`` test episodes (goals at the curriculum's final σ); one row per episode.
 
@@ -468,9 +468,9 @@ def evaluate_cli(
             "episodes_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
 
 
-def _evaluate_task(task: tuple[str, int, str, str, Path, int, int, float]) -> dict[str, Any]:
-    variant, seed, robot, world, path, n, eval_seed, hz = task
-    table = run_episodes(policy_of(load_model(path)), world, robot, n, eval_seed, hz)
+def _evaluate_task(task: tuple[Any, ...]) -> dict[str, Any]:
+    variant, seed, robot, world, path, n, eval_seed, hz, sigma = task
+    table = run_episodes(policy_of(load_model(path)), world, robot, n, eval_seed, hz, sigma)
     return {"variant": variant, "seed": seed, "world": world, **episode_metrics(table)}
 
 
@@ -491,7 +491,8 @@ def evaluate_runs(config: Td3SkidSteerConfig, specs: list[Any]) -> pd.DataFrame:
         worlds = WORLDS if robot == "husky" else ("B",)
         for world in worlds:
             tasks.append((spec.variant, spec.seed, robot, world, spec.run_dir / "model.zip",
-                          config.eval_episodes, 10_000 + spec.seed, config.physics_hz))  # fmt: skip
+                          config.eval_episodes, 10_000 + spec.seed, config.physics_hz,
+                          (config.goal_sigma_start, config.goal_sigma_end)))  # fmt: skip
     return pd.DataFrame(parallel_map(_evaluate_task, tasks, desc="testing"))
 
 
@@ -793,11 +794,16 @@ def plot_robot_comparison(curves: pd.DataFrame, binned_q: pd.DataFrame) -> Any:
     return fig
 
 
-def test_trajectories(model_path: Path, n: int, seed: int, physics_hz: float = 120.0
-                      ) -> dict[str, pd.DataFrame]:  # fmt: skip
+def sample_trajectories(
+    model_path: Path,
+    n: int,
+    seed: int,
+    physics_hz: float = 120.0,
+    goal_sigma: tuple[float, float] = (1.5, 3.5),
+) -> dict[str, pd.DataFrame]:
     """``n`` test episodes of one agent in each environment, with their trajectories."""
     policy = policy_of(load_model(model_path))
-    return {w: run_episodes(policy, w, "husky", n, seed, physics_hz) for w in WORLDS}
+    return {w: run_episodes(policy, w, "husky", n, seed, physics_hz, goal_sigma) for w in WORLDS}
 
 
 def plot_trajectories(runs: dict[str, pd.DataFrame]) -> Any:
@@ -928,3 +934,18 @@ def sweep_figures(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path)
     path = save_figure(fig, out_dir, "fig6_7_8_env_sweep")
     plt.close(fig)
     return [path]
+
+
+def sweep_table1_runs(merged: pd.DataFrame) -> pd.DataFrame:
+    """The environment sweep's Table I numbers per run (world, seed, wall_h, q_max, q_avg,
+    loss, converged), in the layout of :func:`table1`."""
+    own = merged[(merged["variant"] == "husky_" + merged["world"].astype(str))
+                 & merged["metric"].str.startswith("final_")]  # fmt: skip
+    if "timestep" in own:
+        own = own[own["timestep"].isna()]
+    wide = own.assign(metric=own["metric"].str.removeprefix("final_")).pivot_table(
+        index=["world", "seed"], columns="metric", values="value"
+    )
+    wide = wide.reset_index()
+    wide["converged"] = wide["converged"].astype(bool)
+    return wide

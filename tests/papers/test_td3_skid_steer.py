@@ -339,3 +339,11 @@ def test_trainer_stores_the_near_obstacle_actions_it_takes(tmp_path):
     actions = model.replay_buffer.actions[: model.replay_buffer.pos, 0]
     assert np.all(actions[:, 0] == -1.0)
     env.close()
+
+
+def test_break_even_gamma_and_config_defaults_agree_with_the_env():
+    assert ss.break_even_gamma(0.5) == pytest.approx(0.97)
+    assert ss.lingering_value(ss.break_even_gamma(0.8), 0.8) == pytest.approx(100.0)
+    paper = papers.resolve("td3_skid_steer", "paper")
+    assert (paper.goal_sigma_start, paper.goal_sigma_end) == ss.GOAL_SIGMA
+    assert paper.gamma <= ss.break_even_gamma()  # arriving is worth at least stopping short
