@@ -8,8 +8,9 @@ task, and the confidence interval is the percentile interval of the bootstrap di
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -119,6 +120,46 @@ def difference_estimate(
     tail = 50.0 * (1.0 - confidence)
     low, high = np.percentile(stat(xs, ys), [tail, 100.0 - tail])
     return Estimate(point, float(low), float(high), n)
+
+
+def deterministic_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """The deterministic action of an SB3 model as a plain function of the observation."""
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        action, _ = model.predict(obs, deterministic=True)
+        return action
+
+    return act
+
+
+def aggregate_seeds(
+    per_seed: pd.DataFrame,
+    metrics: tuple[str, ...],
+    by: tuple[str, ...] = ("variant", "world"),
+    count: tuple[str, str] | None = None,
+) -> pd.DataFrame:
+    """Per group of ``by``: the IQM over seeds of every metric with its 95 % stratified-
+    bootstrap CI as ``"[low, high]"`` in ``<metric>_ci`` (NaN and ``"n/a"`` where no seed has
+    a value, e.g. no time to goal without a goal reached), ``seeds``, and with ``count`` =
+    (name, column) that column's first value under ``name`` (e.g. targets per seed)."""
+    import pandas as pd
+
+    rows = []
+    for key, group in per_seed.groupby(list(by), sort=False):
+        row = dict(zip(by, key if isinstance(key, tuple) else (key,), strict=True))
+        for metric in metrics:
+            values = group[metric].dropna().to_numpy()
+            if len(values) == 0:
+                row[metric], row[f"{metric}_ci"] = float("nan"), "n/a"
+                continue
+            est = interval_estimate(values, metric="iqm")
+            row[metric] = est.value
+            row[f"{metric}_ci"] = f"[{est.low:.3g}, {est.high:.3g}]"
+        row["seeds"] = group["seed"].nunique()
+        if count is not None:
+            row[count[0]] = int(group[count[1]].iloc[0])
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def verdict(reported: float, ours: Estimate, tolerance: float) -> str:

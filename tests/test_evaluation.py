@@ -32,3 +32,26 @@ def test_one_run_collapses_the_interval_and_iqm_of_known_scores():
     # IQM of 1..8: the mean of the middle half, 3..6
     assert interval_estimate(np.arange(1.0, 9.0)).value == pytest.approx(4.5)
     assert difference_estimate([4.0, 6.0], [1.0, 3.0]).value == pytest.approx(3.0)
+
+
+def test_aggregate_seeds_per_group_with_missing_values():
+    import pandas as pd
+
+    from roughnav.evaluation import aggregate_seeds
+
+    per_seed = pd.DataFrame(
+        {
+            "variant": ["a", "a", "b", "b"],
+            "seed": [0, 1, 0, 1],
+            "success": [0.5, 0.7, 1.0, 1.0],
+            "time_s": [3.0, 5.0, float("nan"), float("nan")],
+            "targets": [100, 100, 100, 100],
+        }
+    )
+    table = aggregate_seeds(per_seed, ("success", "time_s"), by=("variant",),
+                            count=("targets_per_seed", "targets"))  # fmt: skip
+    a, b = table.to_dict("records")
+    assert a["variant"] == "a" and a["success"] == pytest.approx(0.6) and a["seeds"] == 2
+    assert a["time_s"] == pytest.approx(4.0) and a["targets_per_seed"] == 100
+    assert b["success"] == 1.0 and b["success_ci"] == "[1, 1]"
+    assert np.isnan(b["time_s"]) and b["time_s_ci"] == "n/a"

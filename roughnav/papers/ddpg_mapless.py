@@ -368,12 +368,9 @@ def drive_targets(
 
 def policy_of(model: Any) -> Callable[[np.ndarray], np.ndarray]:
     """The deterministic actor of an SB3 model as a plain function."""
+    from roughnav.evaluation import deterministic_policy
 
-    def act(obs: np.ndarray) -> np.ndarray:
-        action, _ = model.predict(obs, deterministic=True)
-        return action
-
-    return act
+    return deterministic_policy(model)
 
 
 def target_metrics(targets: pd.DataFrame) -> dict[str, float]:
@@ -458,25 +455,9 @@ METRICS = ("success", "collision", "timeout", "time_s", "path_m")
 
 def aggregate(per_seed: pd.DataFrame, by: tuple[str, ...] = ("variant", "world")) -> pd.DataFrame:
     """IQM over seeds with a 95 % stratified-bootstrap CI for every metric."""
-    import pandas as pd
+    from roughnav.evaluation import aggregate_seeds
 
-    from roughnav.evaluation import interval_estimate
-
-    rows = []
-    for key, group in per_seed.groupby(list(by), sort=False):
-        row = dict(zip(by, key, strict=True))
-        for metric in METRICS:
-            values = group[metric].dropna().to_numpy()
-            if len(values) == 0:  # e.g. no target reached, so no time or path length
-                row[metric], row[f"{metric}_ci"] = float("nan"), "n/a"
-                continue
-            est = interval_estimate(values, metric="iqm")
-            row[metric] = est.value
-            row[f"{metric}_ci"] = f"[{est.low:.3g}, {est.high:.3g}]"
-        row["seeds"] = group["seed"].nunique()
-        row["targets_per_seed"] = int(group["targets"].iloc[0])
-        rows.append(row)
-    return pd.DataFrame(rows)
+    return aggregate_seeds(per_seed, METRICS, by, count=("targets_per_seed", "targets"))
 
 
 def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) -> dict[str, Any]:
