@@ -35,7 +35,14 @@ def test_facts_file_has_citation_and_sources(paper):
     assert facts["paper_id"] == paper.paper_id
     assert facts["citation"]
     for name, entry in facts.get("reported", {}).items():
-        assert "value" in entry and entry.get("source"), name
+        if "value" in entry:
+            assert entry.get("source"), name
+            continue
+        # a table (e.g. Table I by environment): every row carries its numbers and its source
+        assert entry, name
+        for row, fields in entry.items():
+            assert isinstance(fields, dict) and fields.get("source"), f"{name}.{row}"
+            assert set(fields) - {"source"}, f"{name}.{row} has no numbers"
 
 
 PAPER = "ddpg_mapless"
