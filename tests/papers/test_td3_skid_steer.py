@@ -59,8 +59,8 @@ def test_env_reward_terms_match_eq11_and_collision_at_0_7_m():
     env.reset(seed=0)
     _, reward, terminated, _, info = env.step(np.array([0.6, -0.3], dtype=np.float32))
     d, theta = info["distance"], env.goal_polar(env.robot.state())[1]
-    if not terminated:
-        assert reward == pytest.approx(1 / d + math.cos(theta) + 0.6 - 0.3, rel=1e-5)
+    assert not terminated  # a start keeps 1 m from obstacles: one step cannot end it
+    assert reward == pytest.approx(1 / d + math.cos(theta) + 0.6 - 0.3, rel=1e-5)
     # 0.65 m from the west wall (obstacles keep 2 m from walls): a collision, -100, the end
     hx = 0.5 * ss.WORLD_SPECS["B"].size_x
     env.robot.reset(-hx + 0.65, 0.0, 0.0)
