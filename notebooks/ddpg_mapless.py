@@ -223,7 +223,37 @@ save_table(ablation, out, "ablation_curriculum_vs_scratch")
 ablation
 
 # %% [markdown]
-# ## 7. One episode in unseen world 1
+# ## 7. Why the agent falls short: standing still, and the authors' test mode
+#
+# Most failures that are not collisions are time-outs. For each curriculum agent, the table
+# counts its time-outs in unseen env 1 (the evaluation's targets), how many of them end with
+# the robot standing still (less than 5 cm moved in its last 100 steps), and asks the critic
+# at each time-out's last state: is the actor's command (stop) worth more than driving on at
+# full speed with the same turn? Standing still forever is worth nothing; a critic that
+# prefers it has learned that stopping for one step and then driving on — what exploration
+# noise always did in training — costs almost nothing.
+
+# %%
+cur_specs = [s for s in specs if s.variant == "curriculum"]
+stalls = dm.stall_analysis(config, cur_specs)
+save_table(stalls, out, "stalls_unseen1")
+stalls
+
+# %% [markdown]
+# The authors' own test loop never lets the linear command fall below 0.05 m/s
+# (`test_min_speed`, from their code). The same agents evaluated that way, beside the plain
+# evaluation of section 3:
+
+# %%
+floor_seed = dm.evaluate_runs(config, cur_specs, min_speed=config.test_min_speed)
+floor_seed["variant"] = "curriculum, test floor"
+floor_table = dm.aggregate(pd.concat([per_seed[per_seed["variant"] == "curriculum"], floor_seed]))
+save_table(floor_table, out, "evaluation_test_floor")
+floor_table[["variant", "world", "success", "success_ci", "collision", "collision_ci",
+             "timeout", "timeout_ci"]]  # fmt: skip
+
+# %% [markdown]
+# ## 8. One episode in unseen world 1
 
 # %%
 frames = dm.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250)
@@ -233,7 +263,7 @@ plt.axis("off")
 plt.title(f"last of {len(frames)} frames (episode_unseen1.gif)")
 
 # %% [markdown]
-# ## 8. The paper against ours
+# ## 9. The paper against ours
 
 # %%
 cur = per_seed[per_seed["variant"] == "curriculum"]
@@ -281,6 +311,12 @@ write_metrics(
         "reaction_static_s": reaction["static"],
         "reaction_moving_s": reaction["moving"],
         "path_ratio_ddpg_rrt": float(ratio.mean()) if len(ratio) else float("nan"),
+        "timeouts_standing_still_unseen1": float(
+            stalls["standing_still"].sum() / max(stalls["timeouts"].sum(), 1)
+        ),
+        "success_unseen1_test_floor": interval_estimate(
+            floor_seed[floor_seed["world"] == "unseen1"]["success"].to_numpy()
+        ).value,
     },
     headline="success_unseen1",
     ci=(success1.low, success1.high),

@@ -96,6 +96,11 @@ class DdpgMaplessConfig(PaperConfig):
         "the target radius when evaluating (m)",
         "code: environment.py sets threshold_arrive = 0.5 when not training",
     )
+    test_min_speed: float = param(
+        0.05,
+        "floor on the linear command in the extra 'authors' test mode' evaluation (m/s)",
+        "code: ddpg_stage_1.py testing mode raises a[0] below 0.1 to 0.1; the env halves it",
+    )
     eval_targets: int = param(
         100, "targets per seed and evaluation world", "issue: at least 100 per seed", budget=True
     )
@@ -141,6 +146,8 @@ class DdpgMaplessConfig(PaperConfig):
             raise ParameterError("noise_sigma_end", "must be in (0, noise_sigma_start]")
         if not 0.0 < self.gamma < 1.0:
             raise ParameterError("gamma", "must be in (0, 1)")
+        if not 0.0 <= self.test_min_speed <= 0.5:
+            raise ParameterError("test_min_speed", "must be in [0, 0.5] m/s (the speed limit)")
 
 
 # -- training -----------------------------------------------------------------------------------
@@ -311,16 +318,18 @@ def drive_targets(
     (the robot restarts from a fresh free pose) or ``timeout`` (no arrival within
     ``max_steps_per_target`` steps; the next target is drawn from where the robot is).
     With ``targets`` the targets are those points in order, else drawn by the env's seeded
-    generator.
+    generator. ``attrs["trajectories"]`` holds each target's driven points and
+    ``attrs["final_obs"]`` the observation its last step returned.
     """
     import math
 
+    import numpy as np
     import pandas as pd
 
     env_u = env.unwrapped
     obs, _ = env.reset(seed=seed)
     dt = env_u.world.control_dt
-    rows, traj = [], []
+    rows, traj, finals = [], [], []
     for k in range(n_targets):
         if targets is not None:
             obs = env_u.set_goal(targets[k])
@@ -357,12 +366,14 @@ def drive_targets(
             }
         )
         traj.append(points)
+        finals.append(np.array(obs, dtype=np.float32))
         if outcome == "collision":
             obs, _ = env.reset()
         elif outcome == "timeout" and targets is None:
             obs = env_u.set_goal()
     table = pd.DataFrame(rows)
     table.attrs["trajectories"] = traj
+    table.attrs["final_obs"] = finals
     return table
 
 
@@ -371,6 +382,28 @@ def policy_of(model: Any) -> Callable[[np.ndarray], np.ndarray]:
     from roughnav.evaluation import deterministic_policy
 
     return deterministic_policy(model)
+
+
+def floored_policy(
+    policy: Callable[[np.ndarray], np.ndarray], min_speed: float
+) -> Callable[[np.ndarray], np.ndarray]:
+    """``policy`` with its linear command raised to at least ``min_speed`` (m/s).
+
+    The authors' testing mode (ddpg_stage_1.py) does this with 0.05 m/s so that the robot
+    never stands still; the angular command is left as it is.
+    """
+    import numpy as np
+
+    from roughnav.envs.mapless import V_MAX
+
+    a_min = 2.0 * min_speed / V_MAX - 1.0  # v = V_MAX (a0 + 1) / 2
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        action = np.array(policy(obs), dtype=np.float32, copy=True)
+        action[0] = max(float(action[0]), a_min)
+        return action
+
+    return act
 
 
 def target_metrics(targets: pd.DataFrame) -> dict[str, float]:
@@ -393,12 +426,16 @@ def evaluate(
     seed: int,
     arrive_distance: float = 0.5,
     max_steps_per_target: int = 250,
+    min_speed: float = 0.0,
 ) -> dict[str, float]:
-    """Metrics of a saved agent on ``world`` over ``n_targets`` fresh targets (``seed``)."""
+    """Metrics of a saved agent on ``world`` over ``n_targets`` fresh targets (``seed``);
+    ``min_speed`` > 0 evaluates it in the authors' test mode (:func:`floored_policy`)."""
     env = make_eval_env(world, arrive_distance)
     try:
-        model = load_model(model_path)
-        table = drive_targets(policy_of(model), env, n_targets, seed, max_steps_per_target)
+        policy = policy_of(load_model(model_path))
+        if min_speed > 0.0:
+            policy = floored_policy(policy, min_speed)
+        table = drive_targets(policy, env, n_targets, seed, max_steps_per_target)
     finally:
         env.close()
     return target_metrics(table)
@@ -426,12 +463,15 @@ def evaluate_cli(
 
 
 def evaluate_runs(
-    config: DdpgMaplessConfig, specs: list[Any], worlds: tuple[str, ...] = EVAL_WORLDS
+    config: DdpgMaplessConfig,
+    specs: list[Any],
+    worlds: tuple[str, ...] = EVAL_WORLDS,
+    min_speed: float = 0.0,
 ) -> pd.DataFrame:
     """Per (variant, seed, world): the target metrics over ``config.eval_targets`` targets.
 
     Evaluation seeds are disjoint from training seeds (10_000 + training seed), so every
-    start and target is fresh.
+    start and target is fresh. ``min_speed`` as in :func:`evaluate`.
     """
     import pandas as pd
     from tqdm.auto import tqdm
@@ -445,6 +485,7 @@ def evaluate_runs(
                 config.eval_targets,
                 10_000 + spec.seed,
                 config.eval_arrive_distance,
+                min_speed=min_speed,
             )
             rows.append({"variant": spec.variant, "seed": spec.seed, "world": world, **metrics})
     return pd.DataFrame(rows)
@@ -458,6 +499,65 @@ def aggregate(per_seed: pd.DataFrame, by: tuple[str, ...] = ("variant", "world")
     from roughnav.evaluation import aggregate_seeds
 
     return aggregate_seeds(per_seed, METRICS, by, count=("targets_per_seed", "targets"))
+
+
+def stall_analysis(
+    config: DdpgMaplessConfig,
+    specs: list[Any],
+    world: str = "unseen1",
+    window: int = 100,
+    still: float = 0.05,
+) -> pd.DataFrame:
+    """Why targets time out: per agent, its time-outs on ``world`` (the evaluation's targets and
+    seed), how many end with the robot standing still (it moved less than ``still`` m in the
+    last ``window`` steps), and the critic's verdict at each time-out's last state: the median
+    of Q(s, the actor's command) minus Q(s, the same turn at full speed). A positive gap means
+    the critic itself rates standing there above driving on.
+    """
+    import numpy as np
+    import pandas as pd
+    import torch as th
+
+    rows = []
+    for spec in specs:
+        model = load_model(spec.run_dir / "model.zip")
+        env = make_eval_env(world, config.eval_arrive_distance)
+        try:
+            table = drive_targets(
+                policy_of(model), env, config.eval_targets, 10_000 + spec.seed, 250
+            )
+        finally:
+            env.close()
+        outs = table["outcome"].to_numpy()
+        timeouts = np.flatnonzero(outs == "timeout")
+        moved = []
+        for k in timeouts:
+            xy = np.asarray(table.attrs["trajectories"][k][-(window + 1) :])
+            moved.append(float(np.hypot(*np.diff(xy, axis=0).T).sum()))
+        gaps = []
+        if len(timeouts):
+            obs = th.as_tensor(np.stack([table.attrs["final_obs"][k] for k in timeouts]))
+            with th.no_grad():
+                act = model.actor(obs)
+                full = act.clone()
+                full[:, 0] = 1.0
+                gaps = (model.critic.q1_forward(obs, act)
+                        - model.critic.q1_forward(obs, full)).squeeze(1).numpy()  # fmt: skip
+        rows.append(
+            {
+                "variant": spec.variant,
+                "seed": spec.seed,
+                "world": world,
+                "targets": len(table),
+                "timeouts": len(timeouts),
+                "standing_still": int(np.sum(np.array(moved) < still)),
+                "median_q_actor_minus_full": float(np.median(gaps)) if len(gaps) else np.nan,
+                "share_critic_prefers_actor": float(np.mean(np.array(gaps) > 0))
+                if len(gaps)
+                else np.nan,
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) -> dict[str, Any]:

@@ -208,3 +208,35 @@ def test_same_seed_trains_the_same_curriculum(tiny_agent, tmp_path):
     dm.train(spec, tmp_path, lambda n: None)
     first = (model_path.parent / "episodes.csv").read_text()
     assert (tmp_path / "episodes.csv").read_text() == first
+
+
+def test_test_floor_raises_only_the_linear_command_to_5_cm_per_s():
+    floored = dm.floored_policy(lambda obs: np.array([-1.0, 0.3], dtype=np.float32), 0.05)
+    a = floored(np.zeros(14, dtype=np.float32))
+    assert 0.5 * (a[0] + 1.0) * 0.5 == pytest.approx(0.05)  # v = V_MAX (a0 + 1) / 2
+    assert a[1] == pytest.approx(0.3)
+    fast = dm.floored_policy(lambda obs: np.array([0.5, -1.0], dtype=np.float32), 0.05)
+    assert fast(np.zeros(14)) == pytest.approx([0.5, -1.0])
+    with pytest.raises(Exception, match="test_min_speed"):
+        dm.DdpgMaplessConfig.for_profile("quick", overrides={"test_min_speed": 0.6})
+
+
+def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(tiny_agent, tmp_path):
+    env = dm.make_eval_env("a", 0.5)
+    stand = dm.drive_targets(lambda obs: np.array([-1.0, 0.0]), env, 2, 0, 30)
+    env.close()
+    assert list(stand["outcome"]) == ["timeout", "timeout"]
+    assert [len(p) for p in stand.attrs["trajectories"]] == [31, 31]
+    assert stand["path_m"].max() == pytest.approx(0.0, abs=1e-9)
+    assert len(stand.attrs["final_obs"]) == 2 and stand.attrs["final_obs"][0].shape == (14,)
+    model_path, _, _, config = tiny_agent
+    spec = RunSpec("curriculum", 0, {}, tmp_path, "x:y")
+    spec_dir = spec.run_dir
+    spec_dir.mkdir(parents=True, exist_ok=True)
+    (spec_dir / "model.zip").write_bytes(model_path.read_bytes())
+    table = dm.stall_analysis(config, [spec], world="a")
+    row = table.iloc[0]
+    assert row["targets"] == config.eval_targets
+    assert 0 <= row["standing_still"] <= row["timeouts"] <= row["targets"]
+    if row["timeouts"]:
+        assert 0.0 <= row["share_critic_prefers_actor"] <= 1.0
