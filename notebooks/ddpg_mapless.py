@@ -39,7 +39,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from roughnav import papers
+from roughnav import papers, sweep
 from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
 from roughnav.experiment import load_episodes, run_all
 from roughnav.papers import ddpg_mapless as dm
@@ -253,6 +253,26 @@ floor_table[["variant", "world", "success", "success_ci", "collision", "collisio
              "timeout", "timeout_ci"]]  # fmt: skip
 
 # %% [markdown]
+# ### Training longer: the `budget` sweep
+#
+# Would more steps close the gap? The sweep `budget` (in `notebooks/ddpg_mapless.sweeps.yaml`;
+# run with `roughnav sweep ddpg_mapless --name budget`) runs this whole notebook at the
+# profile's stage-(b) length and at three times it. Here we read its merged table if it has
+# been run at this profile.
+
+# %%
+merged = sweep.load_merged("ddpg_mapless", profile, "budget")
+if merged is None:
+    print(f"no merged budget sweep at profile {profile!r} yet; run: "
+          f"roughnav sweep ddpg_mapless --name budget --profile {profile}")  # fmt: skip
+    budget = None
+else:
+    budget = dm.budget_table(merged)
+    save_figure(dm.plot_budget_sweep(budget), out, "budget_sweep")
+    save_table(budget, out, "budget_sweep")
+budget
+
+# %% [markdown]
 # ## 8. One episode in unseen world 1
 
 # %%
@@ -320,6 +340,7 @@ write_metrics(
     },
     headline="success_unseen1",
     ci=(success1.low, success1.high),
+    sweep_metrics=dm.sweep_rows(per_seed),
 )
 verdicts
 

@@ -710,3 +710,84 @@ def episode_frames(model_path: Path, world: str, seed: int, steps: int) -> list[
             break
     env.close()
     return frames
+
+
+# -- sweeps -------------------------------------------------------------------------------------
+
+
+def sweep_rows(per_seed: pd.DataFrame) -> list[dict[str, Any]]:
+    """What a sweep point reports (``metrics.json`` ``sweep_metrics``): per variant, seed and
+    evaluation world the success, collision and time-out rates."""
+    return [
+        {
+            "metric": metric,
+            "value": float(r[metric]),
+            "variant": r["variant"],
+            "seed": int(r["seed"]),
+            "world": r["world"],
+        }
+        for r in per_seed.to_dict("records")
+        for metric in ("success", "collision", "timeout")
+    ]
+
+
+def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
+    """Per variant, world and stage-(b) budget of the ``budget`` sweep: every rate as the IQM
+    over seeds with its 95 % CI's ends (``<metric>_low``, ``<metric>_high``)."""
+    import pandas as pd
+
+    from roughnav.evaluation import interval_estimate
+
+    rows = []
+    for (variant, world, steps_b), g in merged.groupby(
+        ["variant", "world", "steps_stage_b"], sort=True
+    ):
+        row: dict[str, Any] = {"variant": variant, "world": world, "steps_stage_b": steps_b}
+        for metric in ("success", "collision", "timeout"):
+            est = interval_estimate(g.loc[g["metric"] == metric, "value"].to_numpy())
+            row.update({metric: est.value, f"{metric}_low": est.low, f"{metric}_high": est.high})
+        row["seeds"] = int(g["seed"].nunique())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def plot_budget_sweep(table: pd.DataFrame) -> Any:
+    """Success rate against stage-(b) training steps, one panel per evaluation world, one line
+    per variant (IQM over seeds, 95 % CI bars)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    worlds = [w for w in EVAL_WORLDS if w in set(table["world"])]
+    fig, axes = plt.subplots(1, len(worlds), figsize=(4.2 * len(worlds), 3.6), sharey=True)
+    for ax, world in zip(list(np.atleast_1d(axes)), worlds, strict=True):
+        for variant, g in table[table["world"] == world].groupby("variant", sort=False):
+            g = g.sort_values("steps_stage_b")
+            ax.errorbar(
+                g["steps_stage_b"],
+                g["success"],
+                yerr=[g["success"] - g["success_low"], g["success_high"] - g["success"]],
+                marker="o",
+                capsize=3,
+                label=variant,
+            )
+        ax.set(xlabel="stage (b) training steps", title=f"world {world}", ylim=(0, 1.05))
+    np.atleast_1d(axes)[0].set_ylabel("targets reached (IQM, 95 % CI)")
+    np.atleast_1d(axes)[0].legend(fontsize=8)
+    fig.suptitle("Budget sweep: success against training length")
+    fig.tight_layout()
+    return fig
+
+
+def sweep_figures(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path) -> list[Path]:
+    """The sweep plotter of this paper (``roughnav sweep ddpg_mapless``)."""
+    import matplotlib.pyplot as plt
+
+    from roughnav.plotting import save_figure, use_style
+
+    if "steps_stage_b" not in merged.columns or "variant" not in merged.columns:
+        return []
+    use_style()
+    fig = plot_budget_sweep(budget_table(merged))
+    path = save_figure(fig, out_dir, "budget_sweep")
+    plt.close(fig)
+    return [path]

@@ -240,3 +240,36 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(tiny_age
     assert 0 <= row["standing_still"] <= row["timeouts"] <= row["targets"]
     if row["timeouts"]:
         assert 0.0 <= row["share_critic_prefers_actor"] <= 1.0
+
+
+def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length():
+    import pandas as pd
+
+    per_seed = pd.DataFrame(
+        [
+            {
+                "variant": "curriculum",
+                "seed": s,
+                "world": "unseen1",
+                "success": v,
+                "collision": 1 - v,
+                "timeout": 0.0,
+            }
+            for s, v in ((0, 0.2), (1, 0.4))
+        ]
+    )
+    rows = dm.sweep_rows(per_seed)
+    assert len(rows) == 6 and {r["metric"] for r in rows} == {"success", "collision", "timeout"}
+    merged = pd.concat(
+        [
+            pd.DataFrame(rows).assign(steps_stage_b=n, value=lambda d, n=n: d["value"] * n / 40_000)
+            for n in (40_000, 80_000)
+        ]
+    )
+    table = dm.budget_table(merged).set_index("steps_stage_b")
+    assert table.loc[40_000, "success"] == pytest.approx(0.3)  # IQM of two = their mean
+    assert table.loc[80_000, "success"] == pytest.approx(0.6)
+    assert table.loc[40_000, "success_low"] <= 0.3 <= table.loc[40_000, "success_high"]
+    assert (table["seeds"] == 2).all()
+    fig = dm.plot_budget_sweep(table.reset_index())
+    assert len(fig.axes) == 1
