@@ -162,7 +162,9 @@ save_figure(fig, out, "fig4_worlds_trajectories")
 #
 # RRT* (OMPL) knows the map: it plans from the robot to each target in turn, keeping the
 # collision range c_o plus 10 cm from obstacles, and a pure-pursuit controller with the same
-# speed limits drives the path. Both count a target as reached within the same 0.5 m.
+# speed limits drives the path. Both count a target as reached within the same 0.5 m. The
+# table compares detours — each path's length over the straight line from where that robot
+# began the target — because after a collision DDPG restarts elsewhere.
 
 # %%
 fig5 = dm.fig5_sequence(config, best.run_dir / "model.zip")
@@ -315,7 +317,7 @@ claims = claims_table(
         (
             "longer, loopier paths than RRT* (Fig. 5)",
             "circles and U-turns compared with RRT*",
-            f"DDPG / RRT* path length {ratio.mean():.2f} over {len(ratio)} targets",
+            f"DDPG / RRT* detour {ratio.mean():.2f} over {len(ratio)} targets",
             len(ratio) > 0 and ratio.mean() > 1.0,
         ),
     ],

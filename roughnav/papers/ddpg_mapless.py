@@ -598,22 +598,38 @@ def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) ->
 
 
 def fig5_table(result: dict[str, Any]) -> pd.DataFrame:
-    """Per target: driven path length of DDPG and of RRT*, their ratio, and the outcomes."""
+    """Per target: driven path length of DDPG and of RRT*, each one's detour (path length over
+    the straight line from where that robot began the target), the ratio of the detours
+    DDPG / RRT* where both reached it, and the outcomes.
+
+    Detours, not raw lengths, are compared because the two need not start a target from the
+    same place: after a collision or a time-out DDPG begins the next target elsewhere.
+    """
+    import math
+
     import pandas as pd
 
     rows = []
     for k, (d, r) in enumerate(zip(result["ddpg"].to_dict("records"), result["rrt"],
                                    strict=True), 1):  # fmt: skip
+        target = result["targets"][k - 1]
+        start = r["trajectory"][0]
+        rrt_straight = math.hypot(target[0] - start[0], target[1] - start[1])
+        both = r["reached"] and d["outcome"] == "reached"
+        ddpg_detour = d["path_m"] / d["straight_m"] if d["straight_m"] > 0 else float("nan")
+        rrt_detour = r["driven_length"] / rrt_straight if rrt_straight > 0 else float("nan")
         rows.append(
             {
                 "target": k,
                 "ddpg_outcome": d["outcome"],
                 "ddpg_path_m": d["path_m"],
+                "ddpg_straight_m": d["straight_m"],
                 "rrt_outcome": "reached" if r["reached"] else "failed",
                 "rrt_planned_m": r["planned_length"],
                 "rrt_driven_m": r["driven_length"],
-                "ratio_ddpg_over_rrt": d["path_m"] / r["driven_length"]
-                if r["reached"] and d["outcome"] == "reached" and r["driven_length"] > 0
+                "rrt_straight_m": rrt_straight,
+                "ratio_ddpg_over_rrt": ddpg_detour / rrt_detour
+                if both and rrt_detour > 0
                 else float("nan"),
             }
         )

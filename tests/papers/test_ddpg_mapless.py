@@ -273,3 +273,32 @@ def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length():
     assert (table["seeds"] == 2).all()
     fig = dm.plot_budget_sweep(table.reset_index())
     assert len(fig.axes) == 1
+
+
+def test_fig5_table_compares_detours_from_each_robots_own_start():
+    import pandas as pd
+
+    ddpg = pd.DataFrame(
+        [
+            {"outcome": "reached", "path_m": 3.0, "straight_m": 2.0},  # detour 1.5
+            {"outcome": "collision", "path_m": 0.4, "straight_m": 1.0},
+        ]
+    )
+    rrt = [
+        {
+            "reached": True,
+            "planned_length": 2.1,
+            "driven_length": 2.2,
+            "trajectory": np.array([(0.0, 0.0), (2.0, 0.0)]),
+        },
+        {
+            "reached": True,
+            "planned_length": 1.0,
+            "driven_length": 1.0,
+            "trajectory": np.array([(2.0, 0.0), (2.0, 1.0)]),
+        },
+    ]
+    table = dm.fig5_table({"ddpg": ddpg, "rrt": rrt, "targets": np.array([(2.0, 0.0), (2.0, 1.0)])})
+    assert table.loc[0, "rrt_straight_m"] == pytest.approx(2.0)
+    assert table.loc[0, "ratio_ddpg_over_rrt"] == pytest.approx(1.5 / 1.1)
+    assert math.isnan(table.loc[1, "ratio_ddpg_over_rrt"])
