@@ -72,6 +72,7 @@ REGISTRY: Mapping[str, Paper] = {
             "Yuan: DDPG mapless navigation with a curriculum and an RRT* baseline",
             DdpgMaplessConfig,
             "roughnav.papers.ddpg_mapless:evaluate_cli",
+            "roughnav.papers.ddpg_mapless:sweep_figures",
         ),
         Paper(
             "dqn_object_search",

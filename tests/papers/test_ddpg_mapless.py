@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import roughnav  # noqa: F401
+from roughnav import papers
 from roughnav.envs.mapless import (
     COLLISION_RANGE,
     RANGE_NORMALISATION,
@@ -242,7 +243,7 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(tiny_age
         assert 0.0 <= row["share_critic_prefers_actor"] <= 1.0
 
 
-def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length():
+def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp_path):
     import pandas as pd
 
     per_seed = pd.DataFrame(
@@ -273,6 +274,11 @@ def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length():
     assert (table["seeds"] == 2).all()
     fig = dm.plot_budget_sweep(table.reset_index())
     assert len(fig.axes) == 1
+    plotter = papers.get("ddpg_mapless").sweep_plotter
+    assert plotter == "roughnav.papers.ddpg_mapless:sweep_figures"
+    paths = dm.sweep_figures(merged, merged, tmp_path)
+    assert [p.stem for p in paths] == ["budget_sweep"] and paths[0].exists()
+    assert dm.sweep_figures(merged.drop(columns="steps_stage_b"), merged, tmp_path) == []
 
 
 def test_fig5_table_compares_detours_from_each_robots_own_start():
