@@ -163,8 +163,9 @@ save_figure(fig, out, "fig4_worlds_trajectories")
 # RRT* (OMPL) knows the map: it plans from the robot to each target in turn, keeping the
 # collision range c_o plus 10 cm from obstacles, and a pure-pursuit controller with the same
 # speed limits drives the path. Both count a target as reached within the same 0.5 m. The
-# table compares detours — each path's length over the straight line from where that robot
-# began the target — because after a collision DDPG restarts elsewhere.
+# table compares detours — each driven length over the straight line from where that robot
+# began the target to the edge of the 0.5 m disc — because after a collision DDPG restarts
+# elsewhere.
 
 # %%
 fig5 = dm.fig5_sequence(config, best.run_dir / "model.zip")
@@ -183,7 +184,7 @@ for ax, name in zip(axes, ("rrt", "ddpg"), strict=True):
 axes[0].set_title("Fig. 5a analogue: RRT* + pure pursuit")
 axes[1].set_title("Fig. 5b analogue: DDPG agent")
 save_figure(fig, out, "fig5_rrt_vs_ddpg")
-fig5_lengths = dm.fig5_table(fig5)
+fig5_lengths = dm.fig5_table(fig5, config.eval_arrive_distance)
 save_table(fig5_lengths, out, "fig5_path_lengths")
 fig5_lengths
 
@@ -270,7 +271,7 @@ if merged is None:
     budget = None
 else:
     budget = dm.budget_table(merged)
-    save_figure(dm.plot_budget_sweep(budget), out, "budget_sweep")
+    save_figure(dm.plot_budget_sweep(budget, dm.paper_success()), out, "budget_sweep")
     save_table(budget, out, "budget_sweep")
 budget
 

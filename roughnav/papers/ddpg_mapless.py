@@ -597,11 +597,12 @@ def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) ->
     return {"targets": np.array(targets), "ddpg": ddpg, "rrt": rrt, "layout": layout}
 
 
-def fig5_table(result: dict[str, Any]) -> pd.DataFrame:
-    """Per target: driven path length of DDPG and of RRT*, each one's detour (path length over
-    the straight line from where that robot began the target), the ratio of the detours
-    DDPG / RRT* where both reached it, and the outcomes.
+def fig5_table(result: dict[str, Any], arrive_distance: float = 0.5) -> pd.DataFrame:
+    """Per target: driven path length of DDPG and of RRT*, each one's detour, the ratio of the
+    detours DDPG / RRT* where both reached it, and the outcomes.
 
+    A detour is the driven length over the shortest drive that counts: the straight line from
+    where that robot began the target to the edge of the ``arrive_distance`` disc around it.
     Detours, not raw lengths, are compared because the two need not start a target from the
     same place: after a collision or a time-out DDPG begins the next target elsewhere.
     """
@@ -616,8 +617,10 @@ def fig5_table(result: dict[str, Any]) -> pd.DataFrame:
         start = r["trajectory"][0]
         rrt_straight = math.hypot(target[0] - start[0], target[1] - start[1])
         both = r["reached"] and d["outcome"] == "reached"
-        ddpg_detour = d["path_m"] / d["straight_m"] if d["straight_m"] > 0 else float("nan")
-        rrt_detour = r["driven_length"] / rrt_straight if rrt_straight > 0 else float("nan")
+        ddpg_need = d["straight_m"] - arrive_distance
+        rrt_need = rrt_straight - arrive_distance
+        ddpg_detour = d["path_m"] / ddpg_need if ddpg_need > 0 else float("nan")
+        rrt_detour = r["driven_length"] / rrt_need if rrt_need > 0 else float("nan")
         rows.append(
             {
                 "target": k,
@@ -628,6 +631,8 @@ def fig5_table(result: dict[str, Any]) -> pd.DataFrame:
                 "rrt_planned_m": r["planned_length"],
                 "rrt_driven_m": r["driven_length"],
                 "rrt_straight_m": rrt_straight,
+                "ddpg_detour": ddpg_detour,
+                "rrt_detour": rrt_detour,
                 "ratio_ddpg_over_rrt": ddpg_detour / rrt_detour
                 if both and rrt_detour > 0
                 else float("nan"),
@@ -767,9 +772,18 @@ def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def plot_budget_sweep(table: pd.DataFrame) -> Any:
+def paper_success() -> dict[str, float]:
+    """The paper's success rate per evaluation world (only unseen env 1 has one)."""
+    from roughnav import papers
+
+    reported = papers.get(PAPER_ID).facts()["reported"]
+    return {"unseen1": float(reported["success_unseen1"]["value"])}
+
+
+def plot_budget_sweep(table: pd.DataFrame, paper: dict[str, float] | None = None) -> Any:
     """Success rate against stage-(b) training steps, one panel per evaluation world, one line
-    per variant (IQM over seeds, 95 % CI bars)."""
+    per variant (IQM over seeds, 95 % CI bars); ``paper`` maps a world to the paper's success
+    rate, drawn as a dashed line in its panel."""
     import matplotlib.pyplot as plt
     import numpy as np
 
@@ -786,7 +800,10 @@ def plot_budget_sweep(table: pd.DataFrame) -> Any:
                 capsize=3,
                 label=variant,
             )
-        ax.set(xlabel="stage (b) training steps", title=f"world {world}", ylim=(0, 1.05))
+        if paper and world in paper:
+            ax.axhline(paper[world], color="0.3", ls="--", lw=1, label="paper")
+        ax.set(xlabel="steps_stage_b (scratch: a + b steps, all in b)", title=f"world {world}",
+               ylim=(0, 1.05))  # fmt: skip
     np.atleast_1d(axes)[0].set_ylabel("targets reached (IQM, 95 % CI)")
     np.atleast_1d(axes)[0].legend(fontsize=8)
     fig.suptitle("Budget sweep: success against training length")
@@ -803,7 +820,7 @@ def sweep_figures(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path)
     if "steps_stage_b" not in merged.columns or "variant" not in merged.columns:
         return []
     use_style()
-    fig = plot_budget_sweep(budget_table(merged))
+    fig = plot_budget_sweep(budget_table(merged), paper_success())
     path = save_figure(fig, out_dir, "budget_sweep")
     plt.close(fig)
     return [path]

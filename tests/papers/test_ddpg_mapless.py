@@ -272,8 +272,12 @@ def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp
     assert table.loc[80_000, "success"] == pytest.approx(0.6)
     assert table.loc[40_000, "success_low"] <= 0.3 <= table.loc[40_000, "success_high"]
     assert (table["seeds"] == 2).all()
-    fig = dm.plot_budget_sweep(table.reset_index())
+    fig = dm.plot_budget_sweep(table.reset_index(), {"unseen1": 1.0})
     assert len(fig.axes) == 1
+    assert [line.get_ydata()[0] for line in fig.axes[0].lines if line.get_label() == "paper"] == [
+        1.0
+    ]
+    assert dm.paper_success() == {"unseen1": 1.0}
     plotter = papers.get("ddpg_mapless").sweep_plotter
     assert plotter == "roughnav.papers.ddpg_mapless:sweep_figures"
     paths = dm.sweep_figures(merged, merged, tmp_path)
@@ -286,7 +290,7 @@ def test_fig5_table_compares_detours_from_each_robots_own_start():
 
     ddpg = pd.DataFrame(
         [
-            {"outcome": "reached", "path_m": 3.0, "straight_m": 2.0},  # detour 1.5
+            {"outcome": "reached", "path_m": 3.0, "straight_m": 2.5},  # detour 3 / 2 = 1.5
             {"outcome": "collision", "path_m": 0.4, "straight_m": 1.0},
         ]
     )
@@ -295,7 +299,7 @@ def test_fig5_table_compares_detours_from_each_robots_own_start():
             "reached": True,
             "planned_length": 2.1,
             "driven_length": 2.2,
-            "trajectory": np.array([(0.0, 0.0), (2.0, 0.0)]),
+            "trajectory": np.array([(-0.5, 0.0), (2.0, 0.0)]),
         },
         {
             "reached": True,
@@ -305,6 +309,7 @@ def test_fig5_table_compares_detours_from_each_robots_own_start():
         },
     ]
     table = dm.fig5_table({"ddpg": ddpg, "rrt": rrt, "targets": np.array([(2.0, 0.0), (2.0, 1.0)])})
-    assert table.loc[0, "rrt_straight_m"] == pytest.approx(2.0)
+    assert table.loc[0, "rrt_straight_m"] == pytest.approx(2.5)
+    assert table.loc[0, "rrt_detour"] == pytest.approx(1.1)  # 2.2 m over 2.5 - 0.5
     assert table.loc[0, "ratio_ddpg_over_rrt"] == pytest.approx(1.5 / 1.1)
     assert math.isnan(table.loc[1, "ratio_ddpg_over_rrt"])
