@@ -318,8 +318,9 @@ claims = claims_table(
         (
             "longer, loopier paths than RRT* (Fig. 5)",
             "circles and U-turns compared with RRT*",
-            f"DDPG / RRT* detour {ratio.mean():.2f} over {len(ratio)} targets",
-            len(ratio) > 0 and ratio.mean() > 1.0,
+            f"DDPG / RRT* detour {ratio.mean():.2f} over the {len(ratio)} of "
+            f"{config.fig5_targets} targets both reached (the rule needs half)",
+            len(ratio) >= config.fig5_targets / 2 and ratio.mean() > 1.0,
         ),
     ],
     source=source,
