@@ -264,12 +264,9 @@ floor_table[["variant", "world", "success", "success_ci", "collision", "collisio
 # been run at this profile.
 
 # %%
-merged = sweep.load_merged("ddpg_mapless", profile, "budget")
-if merged is None:
-    print(f"no merged budget sweep at profile {profile!r} yet; run: "
-          f"roughnav sweep ddpg_mapless --name budget --profile {profile}")  # fmt: skip
-    budget = None
-else:
+merged = sweep.load_merged("ddpg_mapless", profile, "budget", hint=True)
+budget = None
+if merged is not None:
     budget = dm.budget_table(merged)
     save_figure(dm.plot_budget_sweep(budget, dm.paper_success()), out, "budget_sweep")
     save_table(budget, out, "budget_sweep")

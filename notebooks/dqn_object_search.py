@@ -228,13 +228,9 @@ agreement
 # NAME=gamma`). Here we read its merged table if it has been run at this profile.
 
 # %%
-merged = sweep.load_merged("dqn_object_search", profile, "gamma")
-if merged is None:
-    print(f"no merged gamma sweep at profile {profile!r} yet; run: "
-          f"roughnav sweep dqn_object_search --name gamma --profile {profile}")  # fmt: skip
-    gamma_table = None
-    best_gamma = {}
-else:
+merged = sweep.load_merged("dqn_object_search", profile, "gamma", hint=True)
+gamma_table, best_gamma = None, {}
+if merged is not None:
     gamma_table = dq.gamma_table(merged)
     best_gamma = dq.best_gamma(gamma_table)
     fig = dq.plot_gamma_sweep(merged)

@@ -297,12 +297,9 @@ near
 # training in one world; here we read the merged table when it exists at this profile.
 
 # %%
-merged = sweep.load_merged("td3_skid_steer", profile, "envs")
-if merged is None:
-    print(f"no merged envs sweep at profile {profile!r} yet; run: "
-          f"roughnav sweep td3_skid_steer --name envs --profile {profile}")  # fmt: skip
-    env_sweep = None
-else:
+merged = sweep.load_merged("td3_skid_steer", profile, "envs", hint=True)
+env_sweep = None
+if merged is not None:
     env_sweep = td.sweep_table(merged)
     fig = td.plot_env_sweep(merged)
     save_figure(fig, out, "fig6_7_8_env_sweep")

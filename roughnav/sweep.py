@@ -732,10 +732,21 @@ def write_merged(
 
 
 def load_merged(
-    paper_id: str, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
+    paper_id: str,
+    profile: str,
+    sweep_name: str,
+    results_dir: Path = RESULTS_DIR,
+    *,
+    hint: bool = False,
 ) -> pd.DataFrame | None:
-    """A sweep's merged table (``merged.csv``) for a notebook to read, or None before any."""
+    """A sweep's merged table (``merged.csv``) for a notebook to read, or None before any;
+    with ``hint`` a missing one prints the command that runs the sweep."""
     import pandas as pd
 
     path = sweep_folder(paper_id, profile, sweep_name, results_dir) / "merged.csv"
-    return pd.read_csv(path) if path.exists() else None
+    if path.exists():
+        return pd.read_csv(path)
+    if hint:
+        print(f"no merged {sweep_name} sweep at profile {profile!r} yet; run: "
+              f"roughnav sweep {paper_id} --name {sweep_name} --profile {profile}")  # fmt: skip
+    return None

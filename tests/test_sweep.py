@@ -465,3 +465,13 @@ def seeded_executor(job, out_dir, progress):
     seed = job.sweep["parameters"]["seed"]
     write_metrics(out_dir, {"score": 1.0}, "score", sweep_metrics=[
         {"metric": "score", "value": float(seed), "seed": seed}])  # fmt: skip
+
+
+def test_load_merged_before_any_run_hints_how_to_run_the_sweep(tmp_path, capsys):
+    assert sweep.load_merged("sweep_toy", "smoke", "gamma", tmp_path) is None
+    assert capsys.readouterr().out == ""
+    assert sweep.load_merged("sweep_toy", "smoke", "gamma", tmp_path, hint=True) is None
+    assert capsys.readouterr().out.strip() == (
+        "no merged gamma sweep at profile 'smoke' yet; run: "
+        "roughnav sweep sweep_toy --name gamma --profile smoke"
+    )
