@@ -754,20 +754,23 @@ def sweep_rows(per_seed: pd.DataFrame) -> list[dict[str, Any]]:
 
 def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
     """Per variant, world and stage-(b) budget of the ``budget`` sweep: every rate as the IQM
-    over seeds with its 95 % CI's ends (``<metric>_low``, ``<metric>_high``)."""
+    over seeds with its 95 % CI's ends (``<metric>_low``, ``<metric>_high``) — the sweep's own
+    aggregation (:func:`roughnav.sweep.aggregate`), one row per point and world."""
     import pandas as pd
 
-    from roughnav.evaluation import interval_estimate
+    from roughnav.sweep import aggregate
 
+    rates = ("success", "collision", "timeout")
+    aggregated = aggregate(merged[merged["metric"].isin(rates)])
     rows = []
-    for (variant, world, steps_b), g in merged.groupby(
+    for (variant, world, steps_b), g in aggregated.groupby(
         ["variant", "world", "steps_stage_b"], sort=True
     ):
         row: dict[str, Any] = {"variant": variant, "world": world, "steps_stage_b": steps_b}
-        for metric in ("success", "collision", "timeout"):
-            est = interval_estimate(g.loc[g["metric"] == metric, "value"].to_numpy())
-            row.update({metric: est.value, f"{metric}_low": est.low, f"{metric}_high": est.high})
-        row["seeds"] = int(g["seed"].nunique())
+        for r in g.to_dict("records"):
+            m = r["metric"]
+            row.update({m: r["iqm"], f"{m}_low": r["ci_low"], f"{m}_high": r["ci_high"]})
+        row["seeds"] = int(g["n_seeds"].max())
         rows.append(row)
     return pd.DataFrame(rows)
 
