@@ -118,7 +118,11 @@ linger.round(1)
 #    [0, 1] m/s); v_max = 1 m/s and ω_max = 1 rad/s are Cimurs'.
 # 6. **Budget.** `quick` trains in B only, with smaller networks and far fewer steps (the
 #    config table has them); the exploration noise and the curriculum are shortened in
-#    proportion. `paper` trains in A, B and C with 800-600 networks on 5 seeds.
+#    proportion. Quick also takes one gradient step per *two* env steps on batches of 80
+#    (Cimurs: one per step, batches of 40 — the same number of samples per env step): the
+#    learner costs more than the simulated Husky on this CPU, so halving its steps buys
+#    100k env steps inside the notebook's budget where one step per env step afforded 60k.
+#    `paper` trains in A, B and C with 800-600 networks on 5 seeds, Cimurs' ratio and batch.
 # 7. **Seeds.** The paper reports one run per world; we train several seeds and aggregate
 #    with IQM and 95 % stratified-bootstrap CIs.
 
@@ -179,8 +183,9 @@ icr_table.round(3)
 # ## 4. Train
 #
 # One Husky run per (training environment, seed), plus the ideal differential drive in B on
-# the same task, budget and seeds (section 6). Gradient steps follow each episode, as many
-# as it had steps (Cimurs). A finished run is loaded, not retrained.
+# the same task, budget and seeds (section 6). Gradient steps follow each episode,
+# `gradient_ratio` times as many as it had steps (Cimurs: 1). A finished run is loaded, not
+# retrained.
 
 # %%
 specs = td.run_specs(config, out / "agents")

@@ -72,6 +72,9 @@ class QStatTD3(TD3):
 
     q_stats: list[dict[str, float]]
     near_obstacle: NearObstacleExploration | None = None
+    gradient_ratio: float = 1.0
+    """Gradient steps per environment step: a ``train`` call asked for n steps (the episode's
+    length) runs ``max(1, round(gradient_ratio * n))``. Cimurs: 1."""
 
     def _setup_model(self) -> None:
         super()._setup_model()
@@ -92,6 +95,8 @@ class QStatTD3(TD3):
         return action, buffer_action
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        if gradient_steps > 0 and self.gradient_ratio != 1.0:
+            gradient_steps = max(1, round(self.gradient_ratio * gradient_steps))
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         actor_losses, critic_losses, q_means = [], [], []

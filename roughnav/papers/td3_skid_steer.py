@@ -75,7 +75,14 @@ class Td3SkidSteerConfig(PaperConfig):
     policy_noise: float = param(0.2, "target policy smoothing noise std", "Cimurs")
     noise_clip: float = param(0.5, "target policy smoothing noise clip", "Cimurs")
     policy_delay: int = param(2, "critic updates per actor update", "Cimurs")
-    batch_size: int = param(40, "minibatch size", "Cimurs")
+    batch_size: int = param(
+        40, "minibatch size", "Cimurs; quick doubles it with half the gradient steps"
+    )
+    gradient_ratio: float = param(
+        1.0,
+        "gradient steps per environment step (after each episode, ratio x its length)",
+        "Cimurs: 1 (as many as the episode had steps); quick halves them",
+    )
     buffer_size: int = param(1_000_000, "replay buffer capacity", "Cimurs")
     learning_starts: int = param(
         500, "random-policy steps before learning", "unstated; our choice (one episode)"
@@ -131,10 +138,12 @@ class Td3SkidSteerConfig(PaperConfig):
         "quick": {
             "seeds": (0, 1),
             "train_worlds": ("B",),
-            "total_steps": 60_000,
+            "total_steps": 100_000,
             "net_arch": (128, 128),
-            "expl_decay_steps": 30_000,
-            "curriculum_episodes": 250,
+            "batch_size": 80,
+            "gradient_ratio": 0.5,
+            "expl_decay_steps": 50_000,
+            "curriculum_episodes": 420,
             "eval_episodes": 50,
         },
         "paper": {},
@@ -154,6 +163,8 @@ class Td3SkidSteerConfig(PaperConfig):
                                      f"{', '.join(ROBOTS)}")  # fmt: skip
         if not 0.0 < self.gamma < 1.0:
             raise ParameterError("gamma", "must be in (0, 1)")
+        if not 0.0 < self.gradient_ratio <= 4.0:
+            raise ParameterError("gradient_ratio", "must be in (0, 4]")
         if not 0.0 < self.goal_sigma_start <= self.goal_sigma_end:
             raise ParameterError("goal_sigma_start", "must be in (0, goal_sigma_end]")
         if not 0.0 <= self.expl_noise_end <= self.expl_noise_start:
@@ -180,6 +191,7 @@ def run_specs(config: Td3SkidSteerConfig, root: Path) -> list[Any]:
         "noise_clip": config.noise_clip,
         "policy_delay": config.policy_delay,
         "batch_size": config.batch_size,
+        "gradient_ratio": config.gradient_ratio,
         "buffer_size": config.buffer_size,
         "learning_starts": config.learning_starts,
         "random_near_obstacle": config.random_near_obstacle,
@@ -267,10 +279,14 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
         policy_delay=p["policy_delay"],
         target_policy_noise=p["policy_noise"],
         target_noise_clip=p["noise_clip"],
-        policy_kwargs={"net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]}},
+        policy_kwargs={
+            "net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]},
+            "optimizer_kwargs": {"fused": True},  # same Adam, one kernel: ~15 % faster updates
+        },
         seed=spec.seed,
         device=resolve_device(p["device"]),
     )
+    model.gradient_ratio = p["gradient_ratio"]
     if p["random_near_obstacle"]:  # sectors 7-12 span the front -54..+54 degrees
         model.near_obstacle = NearObstacleExploration(
             slice(7, 13), MAX_RANGE, COLLISION_DISTANCE + 0.25, seed=spec.seed + 7

@@ -223,6 +223,29 @@ def test_qstat_td3_records_one_row_per_episode_and_round_trips(tmp_path):
     env.close()
 
 
+def test_gradient_ratio_scales_the_gradient_steps_after_each_episode():
+    from roughnav.agents.td3 import QStatTD3
+
+    env = td.make_env("B", "diffdrive")
+    model = QStatTD3("MlpPolicy", env, learning_starts=50, batch_size=16, train_freq=(1, "episode"),
+                     gradient_steps=-1, policy_kwargs={"net_arch": [16, 16]}, seed=0)  # fmt: skip
+    model.learn(100)  # fills the replay buffer
+    model.q_stats, updates = [], model._n_updates
+    model.gradient_ratio = 0.5
+    model.train(7, 16)  # an episode of 7 steps: round(3.5) = 4 gradient steps
+    model.train(1, 16)  # never fewer than one
+    assert [r["gradient_steps"] for r in model.q_stats] == [4, 1]
+    assert model._n_updates == updates + 5
+    model.gradient_ratio = 1.0
+    model.train(7, 16)
+    assert model.q_stats[-1]["gradient_steps"] == 7
+    env.close()
+    with pytest.raises(ParameterError, match="gradient_ratio"):
+        papers.resolve("td3_skid_steer", "quick", overrides={"gradient_ratio": 0})
+    quick = papers.resolve("td3_skid_steer", "quick")
+    assert quick.gradient_ratio * quick.batch_size == 40  # Cimurs' samples per env step
+
+
 # -- analysis ---------------------------------------------------------------------------------
 
 
