@@ -131,7 +131,8 @@ save_figure(fig, out, "fig3_training_curves")
 # from training seeds). A target ends as reached, collision (the robot restarts) or time-out.
 
 # %%
-per_seed = dm.evaluate_runs(config, specs)
+driven = dm.drive_runs(config, specs)  # the driven targets, kept for section 7
+per_seed = dm.evaluate_runs(config, specs, driven=driven)
 save_table(per_seed, out, "evaluation_per_seed")
 table = dm.aggregate(per_seed)
 table.insert(2, "paper_success", table["world"].map({"unseen1": 1.0}).astype(object))
@@ -238,7 +239,7 @@ ablation
 
 # %%
 cur_specs = [s for s in specs if s.variant == "curriculum"]
-stalls = dm.stall_analysis(config, cur_specs)
+stalls = dm.stall_analysis(config, cur_specs, driven=driven)
 save_table(stalls, out, "stalls_unseen1")
 stalls
 

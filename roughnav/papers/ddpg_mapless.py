@@ -419,6 +419,28 @@ def target_metrics(targets: pd.DataFrame) -> dict[str, float]:
     }
 
 
+def drive(
+    model_path: Path,
+    world: str,
+    n_targets: int,
+    seed: int,
+    arrive_distance: float = 0.5,
+    max_steps_per_target: int = 250,
+    min_speed: float = 0.0,
+) -> pd.DataFrame:
+    """The :func:`drive_targets` table of a saved agent on ``world`` over ``n_targets`` fresh
+    targets (``seed``); ``min_speed`` > 0 drives it in the authors' test mode
+    (:func:`floored_policy`)."""
+    env = make_eval_env(world, arrive_distance)
+    try:
+        policy = policy_of(load_model(model_path))
+        if min_speed > 0.0:
+            policy = floored_policy(policy, min_speed)
+        return drive_targets(policy, env, n_targets, seed, max_steps_per_target)
+    finally:
+        env.close()
+
+
 def evaluate(
     model_path: Path,
     world: str,
@@ -430,15 +452,9 @@ def evaluate(
 ) -> dict[str, float]:
     """Metrics of a saved agent on ``world`` over ``n_targets`` fresh targets (``seed``);
     ``min_speed`` > 0 evaluates it in the authors' test mode (:func:`floored_policy`)."""
-    env = make_eval_env(world, arrive_distance)
-    try:
-        policy = policy_of(load_model(model_path))
-        if min_speed > 0.0:
-            policy = floored_policy(policy, min_speed)
-        table = drive_targets(policy, env, n_targets, seed, max_steps_per_target)
-    finally:
-        env.close()
-    return target_metrics(table)
+    return target_metrics(
+        drive(model_path, world, n_targets, seed, arrive_distance, max_steps_per_target, min_speed)
+    )
 
 
 def evaluate_cli(
@@ -462,24 +478,25 @@ def evaluate_cli(
             "targets_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
 
 
-def evaluate_runs(
+Driven = dict[tuple[str, int, str], "pd.DataFrame"]
+"""Driven tables of :func:`drive_runs`, keyed by (variant, seed, world)."""
+
+
+def drive_runs(
     config: DdpgMaplessConfig,
     specs: list[Any],
     worlds: tuple[str, ...] = EVAL_WORLDS,
     min_speed: float = 0.0,
-) -> pd.DataFrame:
-    """Per (variant, seed, world): the target metrics over ``config.eval_targets`` targets.
-
-    Evaluation seeds are disjoint from training seeds (10_000 + training seed), so every
-    start and target is fresh. ``min_speed`` as in :func:`evaluate`.
-    """
-    import pandas as pd
+) -> Driven:
+    """Per (variant, seed, world): the :func:`drive` table over ``config.eval_targets``
+    targets. Evaluation seeds are disjoint from training seeds (10_000 + training seed), so
+    every start and target is fresh. ``min_speed`` as in :func:`evaluate`."""
     from tqdm.auto import tqdm
 
-    rows = []
+    driven: Driven = {}
     for spec in tqdm(specs, desc="evaluating", unit="agent"):
         for world in worlds:
-            metrics = evaluate(
+            driven[(spec.variant, spec.seed, world)] = drive(
                 spec.run_dir / "model.zip",
                 world,
                 config.eval_targets,
@@ -487,7 +504,32 @@ def evaluate_runs(
                 config.eval_arrive_distance,
                 min_speed=min_speed,
             )
-            rows.append({"variant": spec.variant, "seed": spec.seed, "world": world, **metrics})
+    return driven
+
+
+def evaluate_runs(
+    config: DdpgMaplessConfig,
+    specs: list[Any],
+    worlds: tuple[str, ...] = EVAL_WORLDS,
+    min_speed: float = 0.0,
+    driven: Driven | None = None,
+) -> pd.DataFrame:
+    """Per (variant, seed, world): the target metrics over ``config.eval_targets`` targets,
+    from ``driven`` (tables of :func:`drive_runs` with the same arguments) or driven now."""
+    import pandas as pd
+
+    if driven is None:
+        driven = drive_runs(config, specs, worlds, min_speed)
+    rows = [
+        {
+            "variant": spec.variant,
+            "seed": spec.seed,
+            "world": world,
+            **target_metrics(driven[(spec.variant, spec.seed, world)]),
+        }
+        for spec in specs
+        for world in worlds
+    ]
     return pd.DataFrame(rows)
 
 
@@ -507,12 +549,14 @@ def stall_analysis(
     world: str = "unseen1",
     window: int = 100,
     still: float = 0.05,
+    driven: Driven | None = None,
 ) -> pd.DataFrame:
     """Why targets time out: per agent, its time-outs on ``world`` (the evaluation's targets and
-    seed), how many end with the robot standing still (it moved less than ``still`` m in the
-    last ``window`` steps), and the critic's verdict at each time-out's last state: the median
-    of Q(s, the actor's command) minus Q(s, the same turn at full speed). A positive gap means
-    the critic itself rates standing there above driving on.
+    seed; the tables come from ``driven``, :func:`drive_runs`, where given), how many end with
+    the robot standing still (it moved less than ``still`` m in the last ``window`` steps), and
+    the critic's verdict at each time-out's last state: the median of Q(s, the actor's command)
+    minus Q(s, the same turn at full speed). A positive gap means the critic itself rates
+    standing there above driving on.
     """
     import numpy as np
     import pandas as pd
@@ -521,13 +565,12 @@ def stall_analysis(
     rows = []
     for spec in specs:
         model = load_model(spec.run_dir / "model.zip")
-        env = make_eval_env(world, config.eval_arrive_distance)
-        try:
-            table = drive_targets(
-                policy_of(model), env, config.eval_targets, 10_000 + spec.seed, 250
-            )
-        finally:
-            env.close()
+        key = (spec.variant, spec.seed, world)
+        if driven is not None and key in driven:
+            table = driven[key]
+        else:
+            table = drive(spec.run_dir / "model.zip", world, config.eval_targets,
+                          10_000 + spec.seed, config.eval_arrive_distance)  # fmt: skip
         outs = table["outcome"].to_numpy()
         timeouts = np.flatnonzero(outs == "timeout")
         moved = []

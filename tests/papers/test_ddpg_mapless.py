@@ -7,6 +7,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pandas as pd
 import pytest
 
 import roughnav  # noqa: F401
@@ -241,6 +242,13 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(tiny_age
     assert 0 <= row["standing_still"] <= row["timeouts"] <= row["targets"]
     if row["timeouts"]:
         assert 0.0 <= row["share_critic_prefers_actor"] <= 1.0
+    # the evaluation's own driven tables give the same analysis and metrics as driving again
+    driven = dm.drive_runs(config, [spec], worlds=("a",))
+    assert list(driven) == [("curriculum", 0, "a")]
+    pd.testing.assert_frame_equal(dm.stall_analysis(config, [spec], world="a", driven=driven),
+                                  table)  # fmt: skip
+    pd.testing.assert_frame_equal(dm.evaluate_runs(config, [spec], worlds=("a",), driven=driven),
+                                  dm.evaluate_runs(config, [spec], worlds=("a",)))  # fmt: skip
 
 
 def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp_path):
