@@ -620,25 +620,46 @@ def icr_fit(log: pd.DataFrame) -> tuple[Any, pd.DataFrame]:
 
 def load_q_stats(specs: list[Any]) -> pd.DataFrame:
     """Every run's Q statistics (one row per training iteration) with variant, seed, world,
-    robot and ``timestep`` (gradient steps so far = environment steps trained on)."""
+    robot and ``timestep``: the environment step at which the iteration ran."""
     import pandas as pd
 
     frames = []
     for s in specs:
         df = pd.read_csv(s.run_dir / "q_stats.csv")
+        episodes = pd.read_csv(s.run_dir / "episodes.csv")
         frames.append(df.assign(variant=s.variant, seed=s.seed, world=s.params["world"],
-                                robot=s.params["robot"], timestep=df["updates"]))  # fmt: skip
+                                robot=s.params["robot"],
+                                timestep=iteration_steps(df, episodes)))  # fmt: skip
     return pd.concat(frames, ignore_index=True)
+
+
+def iteration_steps(q_stats: pd.DataFrame, episodes: pd.DataFrame) -> Any:
+    """The environment step of each training iteration of one run.
+
+    Training runs once at the end of every episode from the first that ends after the random
+    warm-up, so the iterations are the last ``len(q_stats)`` episodes and each ran at that
+    episode's final step. Gradient steps (``updates``) count env steps only when there is one
+    per env step (``gradient_ratio`` 1); quick takes one per two.
+    """
+    if len(q_stats) > len(episodes):
+        raise ValueError(f"{len(q_stats)} training iterations but {len(episodes)} episodes")
+    return episodes["timestep"].to_numpy()[len(episodes) - len(q_stats) :]
+
+
+def _step_bins(timesteps: Any, total_steps: int, bins: int) -> Any:
+    """Each step rounded up to its bin's end (bins of total_steps / bins); an episode that
+    ends past ``total_steps`` (training stops at an episode's end) counts in the last bin."""
+    import numpy as np
+
+    width = max(total_steps // bins, 1)
+    return (np.ceil(np.asarray(timesteps) / width) * width).astype(int).clip(width, bins * width)
 
 
 def bin_series(df: pd.DataFrame, columns: tuple[str, ...], total_steps: int, bins: int = 30
                ) -> pd.DataFrame:  # fmt: skip
     """Per (variant, seed, step bin) the mean of ``columns``; bins of total_steps / bins."""
-    import numpy as np
-
-    width = max(total_steps // bins, 1)
     out = df.copy()
-    out["timestep"] = (np.ceil(out["timestep"] / width) * width).astype(int).clip(width)
+    out["timestep"] = _step_bins(out["timestep"], total_steps, bins)
     keys = ["variant", "seed", "timestep"]
     return out.groupby(keys)[list(columns)].mean().reset_index()
 
@@ -745,11 +766,8 @@ def plot_q_stats(binned: pd.DataFrame, variants: list[str]) -> Any:
 def training_curves(episodes: pd.DataFrame, total_steps: int, bins: int = 30) -> pd.DataFrame:
     """Per (variant, seed, step bin): mean episode return, success / collision rates and the
     goal sigma of the curriculum."""
-    import numpy as np
-
-    width = max(total_steps // bins, 1)
     df = episodes.copy()
-    df["timestep"] = (np.ceil(df["timestep"] / width) * width).astype(int).clip(width)
+    df["timestep"] = _step_bins(df["timestep"], total_steps, bins)
     return (
         df.groupby(["variant", "seed", "timestep"])
         .agg(

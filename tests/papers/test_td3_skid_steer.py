@@ -364,6 +364,34 @@ def test_trainer_stores_the_near_obstacle_actions_it_takes(tmp_path):
     env.close()
 
 
+def test_q_statistics_are_placed_at_the_env_step_they_ran(tmp_path):
+    """One training iteration per episode after the warm-up, at that episode's last step,
+    with round(ratio x its length) gradient steps (never fewer than one)."""
+    config = papers.resolve("td3_skid_steer", "smoke", overrides={"learning_starts": 100,
+                                                                   "gradient_ratio": 0.5})  # fmt: skip
+    spec = next(s for s in td.run_specs(config, tmp_path) if s.variant == "diffdrive_B")
+    spec.run_dir.mkdir(parents=True)
+    td.train(spec, spec.run_dir, lambda n: None)
+    stats = pd.read_csv(spec.run_dir / "q_stats.csv")
+    episodes = pd.read_csv(spec.run_dir / "episodes.csv")
+    trained = episodes[episodes["timestep"] > 100]
+    assert len(stats) == len(trained) >= 1
+    steps = td.iteration_steps(stats, episodes)
+    np.testing.assert_array_equal(steps, trained["timestep"].to_numpy())
+    expected = [max(1, round(0.5 * n)) for n in trained["length"]]
+    assert list(stats["gradient_steps"]) == expected
+    q = td.load_q_stats([spec])
+    assert list(q["timestep"]) == list(steps) and q["timestep"].iloc[-1] >= config.total_steps
+    with pytest.raises(ValueError, match="iterations"):
+        td.iteration_steps(stats, episodes.iloc[: len(stats) - 1])
+
+
+def test_step_bins_put_late_episodes_in_the_last_bin():
+    # bins of 100 steps over 1000: 1 -> 100, 100 -> 100, 101 -> 200, 1000 -> 1000, 1350 -> 1000
+    got = td._step_bins([0, 1, 100, 101, 1000, 1350], 1000, 10)
+    assert list(got) == [100, 100, 100, 200, 1000, 1000]
+
+
 def test_break_even_gamma_and_config_defaults_agree_with_the_env():
     assert ss.break_even_gamma(0.5) == pytest.approx(0.97)
     assert ss.lingering_value(ss.break_even_gamma(0.8), 0.8) == pytest.approx(100.0)
