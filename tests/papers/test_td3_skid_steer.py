@@ -367,8 +367,8 @@ def test_trainer_stores_the_near_obstacle_actions_it_takes(tmp_path):
 def test_q_statistics_are_placed_at_the_env_step_they_ran(tmp_path):
     """One training iteration per episode after the warm-up, at that episode's last step,
     with round(ratio x its length) gradient steps (never fewer than one)."""
-    config = papers.resolve("td3_skid_steer", "smoke", overrides={"learning_starts": 100,
-                                                                   "gradient_ratio": 0.5})  # fmt: skip
+    overrides = {"learning_starts": 100, "gradient_ratio": 0.5}
+    config = papers.resolve("td3_skid_steer", "smoke", overrides=overrides)
     spec = next(s for s in td.run_specs(config, tmp_path) if s.variant == "diffdrive_B")
     spec.run_dir.mkdir(parents=True)
     td.train(spec, spec.run_dir, lambda n: None)
