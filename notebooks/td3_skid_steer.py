@@ -119,9 +119,10 @@ linger.round(1)
 # 6. **Budget.** `quick` trains in B only, with smaller networks and far fewer steps (the
 #    config table has them); the exploration noise and the curriculum are shortened in
 #    proportion. Quick also takes one gradient step per *two* env steps on batches of 80
-#    (Cimurs: one per step, batches of 40 — the same number of samples per env step): the
-#    learner costs more than the simulated Husky on this CPU, so halving its steps buys
-#    100k env steps inside the notebook's budget where one step per env step afforded 60k.
+#    (Cimurs: one per step, batches of 40 — the same number of samples per env step, but
+#    half the critic, actor and target-network updates, τ unchanged): the learner costs
+#    more than the simulated Husky on this CPU, so halving its steps buys 100k env steps
+#    inside the notebook's budget where one step per env step afforded 60k.
 #    `paper` trains in A, B and C with 800-600 networks on 5 seeds, Cimurs' ratio and batch.
 # 7. **Seeds.** The paper reports one run per world; we train several seeds and aggregate
 #    with IQM and 95 % stratified-bootstrap CIs.

@@ -436,7 +436,9 @@ def drive(
         policy = policy_of(load_model(model_path))
         if min_speed > 0.0:
             policy = floored_policy(policy, min_speed)
-        return drive_targets(policy, env, n_targets, seed, max_steps_per_target)
+        table = drive_targets(policy, env, n_targets, seed, max_steps_per_target)
+        table.attrs["min_speed"] = min_speed
+        return table
     finally:
         env.close()
 
@@ -566,8 +568,12 @@ def stall_analysis(
     for spec in specs:
         model = load_model(spec.run_dir / "model.zip")
         key = (spec.variant, spec.seed, world)
-        if driven is not None and key in driven:
+        if driven is not None:
+            if key not in driven:
+                raise KeyError(f"no driven table for {key}; drive_runs(config, specs) makes them")
             table = driven[key]
+            if table.attrs.get("min_speed", 0.0) != 0.0:
+                raise ValueError(f"the table of {key} was driven with a speed floor")
         else:
             table = drive(spec.run_dir / "model.zip", world, config.eval_targets,
                           10_000 + spec.seed, config.eval_arrive_distance)  # fmt: skip

@@ -627,23 +627,26 @@ def load_q_stats(specs: list[Any]) -> pd.DataFrame:
     for s in specs:
         df = pd.read_csv(s.run_dir / "q_stats.csv")
         episodes = pd.read_csv(s.run_dir / "episodes.csv")
+        steps = iteration_steps(df, episodes, s.params["learning_starts"])
         frames.append(df.assign(variant=s.variant, seed=s.seed, world=s.params["world"],
-                                robot=s.params["robot"],
-                                timestep=iteration_steps(df, episodes)))  # fmt: skip
+                                robot=s.params["robot"], timestep=steps))  # fmt: skip
     return pd.concat(frames, ignore_index=True)
 
 
-def iteration_steps(q_stats: pd.DataFrame, episodes: pd.DataFrame) -> Any:
+def iteration_steps(q_stats: pd.DataFrame, episodes: pd.DataFrame, learning_starts: int) -> Any:
     """The environment step of each training iteration of one run.
 
-    Training runs once at the end of every episode from the first that ends after the random
-    warm-up, so the iterations are the last ``len(q_stats)`` episodes and each ran at that
-    episode's final step. Gradient steps (``updates``) count env steps only when there is one
-    per env step (``gradient_ratio`` 1); quick takes one per two.
+    SB3 trains once at the end of every episode that ends after ``learning_starts`` steps
+    (``train_freq=(1, "episode")``), so the iterations are those episodes, in order, and each
+    ran at its episode's final step. Gradient steps (``updates``) count env steps only when
+    there is one per env step (``gradient_ratio`` 1); quick takes one per two.
     """
-    if len(q_stats) > len(episodes):
-        raise ValueError(f"{len(q_stats)} training iterations but {len(episodes)} episodes")
-    return episodes["timestep"].to_numpy()[len(episodes) - len(q_stats) :]
+    trained = episodes["timestep"].to_numpy()
+    trained = trained[trained > learning_starts]
+    if len(trained) != len(q_stats):
+        raise ValueError(f"{len(q_stats)} training iterations but {len(trained)} episodes "
+                         f"ended after the {learning_starts}-step warm-up")  # fmt: skip
+    return trained
 
 
 def _step_bins(timesteps: Any, total_steps: int, bins: int) -> Any:
@@ -651,8 +654,9 @@ def _step_bins(timesteps: Any, total_steps: int, bins: int) -> Any:
     ends past ``total_steps`` (training stops at an episode's end) counts in the last bin."""
     import numpy as np
 
-    width = max(total_steps // bins, 1)
-    return (np.ceil(np.asarray(timesteps) / width) * width).astype(int).clip(width, bins * width)
+    width = max(total_steps / bins, 1.0)
+    k = np.clip(np.ceil(np.asarray(timesteps) / width), 1, bins)
+    return np.round(k * width).astype(int)
 
 
 def bin_series(df: pd.DataFrame, columns: tuple[str, ...], total_steps: int, bins: int = 30

@@ -223,7 +223,9 @@ def test_test_floor_raises_only_the_linear_command_to_5_cm_per_s():
         dm.DdpgMaplessConfig.for_profile("quick", overrides={"test_min_speed": 0.6})
 
 
-def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(tiny_agent, tmp_path):
+def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(
+    tiny_agent, tmp_path, monkeypatch
+):
     env = dm.make_eval_env("a", 0.5)
     stand = dm.drive_targets(lambda obs: np.array([-1.0, 0.0]), env, 2, 0, 30)
     env.close()
@@ -245,10 +247,21 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(tiny_age
     # the evaluation's own driven tables give the same analysis and metrics as driving again
     driven = dm.drive_runs(config, [spec], worlds=("a",))
     assert list(driven) == [("curriculum", 0, "a")]
+    again = dm.evaluate_runs(config, [spec], worlds=("a",))
+
+    def no_driving(*args, **kwargs):
+        raise AssertionError("drove again")
+
+    monkeypatch.setattr(dm, "drive", no_driving)
     pd.testing.assert_frame_equal(dm.stall_analysis(config, [spec], world="a", driven=driven),
                                   table)  # fmt: skip
     pd.testing.assert_frame_equal(dm.evaluate_runs(config, [spec], worlds=("a",), driven=driven),
-                                  dm.evaluate_runs(config, [spec], worlds=("a",)))  # fmt: skip
+                                  again)  # fmt: skip
+    with pytest.raises(KeyError, match="no driven table"):
+        dm.stall_analysis(config, [spec], world="b", driven=driven)
+    driven[("curriculum", 0, "a")].attrs["min_speed"] = 0.05
+    with pytest.raises(ValueError, match="speed floor"):
+        dm.stall_analysis(config, [spec], world="a", driven=driven)
 
 
 def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp_path):

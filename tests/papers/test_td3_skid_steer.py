@@ -367,29 +367,35 @@ def test_trainer_stores_the_near_obstacle_actions_it_takes(tmp_path):
 def test_q_statistics_are_placed_at_the_env_step_they_ran(tmp_path):
     """One training iteration per episode after the warm-up, at that episode's last step,
     with round(ratio x its length) gradient steps (never fewer than one)."""
-    overrides = {"learning_starts": 100, "gradient_ratio": 0.5}
+    # smoke trains 600 steps: the first episode (at most 500 steps) ends within the warm-up
+    overrides = {"learning_starts": 500, "gradient_ratio": 0.5}
     config = papers.resolve("td3_skid_steer", "smoke", overrides=overrides)
     spec = next(s for s in td.run_specs(config, tmp_path) if s.variant == "diffdrive_B")
     spec.run_dir.mkdir(parents=True)
     td.train(spec, spec.run_dir, lambda n: None)
     stats = pd.read_csv(spec.run_dir / "q_stats.csv")
     episodes = pd.read_csv(spec.run_dir / "episodes.csv")
-    trained = episodes[episodes["timestep"] > 100]
-    assert len(stats) == len(trained) >= 1
-    steps = td.iteration_steps(stats, episodes)
+    trained = episodes[episodes["timestep"] > 500]
+    assert len(episodes) > len(stats) == len(trained) >= 1
+    steps = td.iteration_steps(stats, episodes, 500)
     np.testing.assert_array_equal(steps, trained["timestep"].to_numpy())
     expected = [max(1, round(0.5 * n)) for n in trained["length"]]
     assert list(stats["gradient_steps"]) == expected
     q = td.load_q_stats([spec])
     assert list(q["timestep"]) == list(steps) and q["timestep"].iloc[-1] >= config.total_steps
     with pytest.raises(ValueError, match="iterations"):
-        td.iteration_steps(stats, episodes.iloc[: len(stats) - 1])
+        td.iteration_steps(stats, episodes.iloc[:-1], 500)
+    with pytest.raises(ValueError, match="iterations"):
+        td.iteration_steps(stats, episodes, 0)
 
 
 def test_step_bins_put_late_episodes_in_the_last_bin():
     # bins of 100 steps over 1000: 1 -> 100, 100 -> 100, 101 -> 200, 1000 -> 1000, 1350 -> 1000
     got = td._step_bins([0, 1, 100, 101, 1000, 1350], 1000, 10)
     assert list(got) == [100, 100, 100, 200, 1000, 1000]
+    # quick: 100k steps in 30 bins of 3333.3; the last bin ends at 100k exactly
+    assert list(td._step_bins([3333, 3334, 99_999, 100_400], 100_000, 30)) == [
+        3333, 6667, 100_000, 100_000]  # fmt: skip
 
 
 def test_break_even_gamma_and_config_defaults_agree_with_the_env():
