@@ -76,12 +76,13 @@ class Td3SkidSteerConfig(PaperConfig):
     noise_clip: float = param(0.5, "target policy smoothing noise clip", "Cimurs")
     policy_delay: int = param(2, "critic updates per actor update", "Cimurs")
     batch_size: int = param(
-        40, "minibatch size", "Cimurs; quick doubles it with half the gradient steps"
+        40, "minibatch size", "Cimurs; quick doubles it with half the gradient steps", budget=True
     )
     gradient_ratio: float = param(
         1.0,
         "gradient steps per environment step (after each episode, ratio x its length)",
         "Cimurs: 1 (as many as the episode had steps); quick halves them",
+        budget=True,
     )
     buffer_size: int = param(1_000_000, "replay buffer capacity", "Cimurs")
     learning_starts: int = param(
