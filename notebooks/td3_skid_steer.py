@@ -104,8 +104,9 @@ linger.round(1)
 #
 # 1. **Simulator.** PyBullet instead of ROS/Gazebo. The Husky is pybullet_data's URDF under
 #    velocity-controlled wheels and Coulomb wheel–ground friction (`roughnav.sim.robots.Husky`,
-#    120 Hz physics, 12 steps per 0.1 s action); the lidar is a 120-beam planar 360° scan at
-#    0.45 m, reduced to 20 sector minima (a VLP-16 has 16 rings; one plane suffices for solid
+#    `physics_hz` physics steps per second: 120 at `paper`, 60 at `quick`, which buys env
+#    steps; section 3 measures both against 240 Hz); the lidar is a 120-beam planar 360° scan
+#    at 0.45 m, reduced to 20 sector minima (a VLP-16 has 16 rings; one plane suffices for solid
 #    obstacles taller than the scan).
 # 2. **Worlds.** Figs. 3–5 give no coordinates. Each world is one fixed layout drawn from the
 #    stated ingredients (size, "sparse", "denser", "narrow passages"): solid boxes and
@@ -122,8 +123,11 @@ linger.round(1)
 #    (Cimurs: one per step, batches of 40 — the same number of samples per env step, but
 #    half the critic, actor and target-network updates, τ unchanged): the learner costs
 #    more than the simulated Husky on this CPU, so halving its steps buys 100k env steps
-#    inside the notebook's budget where one step per env step afforded 60k.
-#    `paper` trains in A, B and C with 800-600 networks on 5 seeds, Cimurs' ratio and batch.
+#    inside the notebook's budget where one step per env step afforded 60k. Quick's TD
+#    targets also sum three rewards before bootstrapping (n-step returns, n = 3, SB3's
+#    `NStepReplayBuffer`; Cimurs: one), which carries the goal's reward back faster.
+#    `paper` trains in A, B and C with 800-600 networks on 5 seeds, with Cimurs' ratio,
+#    batch and one-step targets, at 120 Hz.
 # 7. **Seeds.** The paper reports one run per world; we train several seeds and aggregate
 #    with IQM and 95 % stratified-bootstrap CIs.
 
@@ -181,6 +185,21 @@ icr_table.round(3)
 # and χ changes with the command, the non-stationary action→motion map the paper argues
 # about.
 #
+# **How fine must the physics be?** The same commands at 240, 120 and 60 physics steps per
+# second: χ, how far the measured yaw rate and forward speed stray from 240 Hz's, and what
+# one env step costs. This profile trains at the `physics_hz` printed below.
+
+# %%
+rates = td.physics_rate_check()
+save_table(rates, out, "physics_rate_check")
+for r in rates.to_dict("records")[1:]:
+    print(f"{r['physics_hz']:g} Hz: yaw rate within {r['yaw rate: max rel. diff']:.1%} of "
+          f"240 Hz's, chi {r['chi']:.3f} (240 Hz: {rates['chi'].iloc[0]:.3f}), "
+          f"{r['env step (ms)']:.2f} ms per env step")  # fmt: skip
+print(f"this profile trains at {config.physics_hz:g} Hz")
+rates.round(3)
+
+# %% [markdown]
 # ## 4. Train
 #
 # One Husky run per (training environment, seed), plus the ideal differential drive in B on

@@ -7,7 +7,9 @@ smoothing; the critic loss of eq. 9 summed over the twin critics, the actor loss
 ``train_freq=(1, "episode")`` and ``gradient_steps=-1``, as in Cimurs' code), what Cimurs'
 ``train`` writes to TensorBoard: the mean and the maximum of the TD targets y over the
 call's batches (``q_avg``, ``q_max``: Cimurs' ``av_Q`` and ``max_Q``) and the mean critic loss
-(``loss``: Cimurs' ``av_loss``).
+(``loss``: Cimurs' ``av_loss``). With ``n_steps`` > 1 (SB3's ``NStepReplayBuffer``) a target
+sums the next k ≤ n rewards, y = Σ_{i<k} γ^i r_i + γ^k (1 − done) min Q', k stopping early at
+an episode's end.
 """
 
 from __future__ import annotations

@@ -289,9 +289,11 @@ class SkidSteerNavEnv(FlatNavEnv):
         return self.arena.sample_free(rng, FREE_CLEARANCE)
 
     def _clearance(self, state: RobotState) -> float:
-        """Distance from the robot's centre (the lidar) to the nearest obstacle (m)."""
+        """Distance from the robot's centre (the lidar) to the nearest obstacle (m); the last
+        one computed is kept for ``step``'s info."""
         assert self.arena is not None
-        return float(self.arena.distance(state.x, state.y))
+        self._last_clearance = float(self.arena.distance(state.x, state.y))
+        return self._last_clearance
 
     def _min_range(self) -> float:
         return float(self._ranges.min())
@@ -317,8 +319,7 @@ class SkidSteerNavEnv(FlatNavEnv):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = super().step(action)
-        assert self.robot is not None
-        info["clearance"] = self._clearance(self.robot.state())
+        info["clearance"] = self._last_clearance  # computed once, by the step itself
         info["goal_sigma"] = self._sigma
         return obs, reward, terminated, truncated, info
 

@@ -420,7 +420,7 @@ def target_metrics(targets: pd.DataFrame) -> dict[str, float]:
 
 
 def drive(
-    model_path: Path,
+    model: Path | Any,
     world: str,
     n_targets: int,
     seed: int,
@@ -428,12 +428,14 @@ def drive(
     max_steps_per_target: int = 250,
     min_speed: float = 0.0,
 ) -> pd.DataFrame:
-    """The :func:`drive_targets` table of a saved agent on ``world`` over ``n_targets`` fresh
-    targets (``seed``); ``min_speed`` > 0 drives it in the authors' test mode
-    (:func:`floored_policy`)."""
+    """The :func:`drive_targets` table of an agent (a saved agent's path, or the model loaded)
+    on ``world`` over ``n_targets`` fresh targets (``seed``); ``min_speed`` > 0 drives it in
+    the authors' test mode (:func:`floored_policy`)."""
+    from pathlib import Path
+
     env = make_eval_env(world, arrive_distance)
     try:
-        policy = policy_of(load_model(model_path))
+        policy = policy_of(load_model(model) if isinstance(model, Path) else model)
         if min_speed > 0.0:
             policy = floored_policy(policy, min_speed)
         table = drive_targets(policy, env, n_targets, seed, max_steps_per_target)
@@ -575,8 +577,8 @@ def stall_analysis(
             if table.attrs.get("min_speed", 0.0) != 0.0:
                 raise ValueError(f"the table of {key} was driven with a speed floor")
         else:
-            table = drive(spec.run_dir / "model.zip", world, config.eval_targets,
-                          10_000 + spec.seed, config.eval_arrive_distance)  # fmt: skip
+            table = drive(model, world, config.eval_targets, 10_000 + spec.seed,
+                          config.eval_arrive_distance)  # fmt: skip
         outs = table["outcome"].to_numpy()
         timeouts = np.flatnonzero(outs == "timeout")
         moved = []

@@ -28,6 +28,8 @@ ROBOTS = ("husky", "diffdrive")
 with ideal differential-drive kinematics (the comparison the paper argues, Sec. III-A)."""
 NEAR_GOAL = 1.0
 """The pause-near-goal metric counts the time spent within this distance of the goal (m)."""
+TEST_SEED_OFFSET = 10_000
+"""Test episodes of a run with seed s are drawn from seed ``TEST_SEED_OFFSET + s``."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +86,12 @@ class Td3SkidSteerConfig(PaperConfig):
         "Cimurs: 1 (as many as the episode had steps); quick halves them",
         budget=True,
     )
+    n_steps: int = param(
+        1,
+        "steps of reward summed in each TD target (n-step returns, SB3's NStepReplayBuffer)",
+        "Cimurs: 1; quick sums 3 (deviation 6)",
+        budget=True,
+    )
     buffer_size: int = param(1_000_000, "replay buffer capacity", "Cimurs")
     learning_starts: int = param(
         500, "random-policy steps before learning", "unstated; our choice (one episode)"
@@ -120,8 +128,9 @@ class Td3SkidSteerConfig(PaperConfig):
     physics_hz: float = param(
         120.0,
         "PyBullet physics rate of the Husky (Hz)",
-        "unstated (Gazebo's default is 1000 Hz); 120 Hz keeps the yaw response within 6 % of "
-        "240 Hz (HuskyLidarNav-v0 measurement)",
+        "unstated (Gazebo's default is 1000 Hz); quick runs 60 Hz for the env steps it buys; "
+        "section 3 of the notebook measures both rates against 240 Hz",
+        budget=True,
     )
     device: str = device_param()
 
@@ -143,9 +152,11 @@ class Td3SkidSteerConfig(PaperConfig):
             "net_arch": (128, 128),
             "batch_size": 80,
             "gradient_ratio": 0.5,
+            "n_steps": 3,
             "expl_decay_steps": 50_000,
             "curriculum_episodes": 420,
             "eval_episodes": 50,
+            "physics_hz": 60.0,
         },
         "paper": {},
     }
@@ -193,6 +204,7 @@ def run_specs(config: Td3SkidSteerConfig, root: Path) -> list[Any]:
         "policy_delay": config.policy_delay,
         "batch_size": config.batch_size,
         "gradient_ratio": config.gradient_ratio,
+        "n_steps": config.n_steps,
         "buffer_size": config.buffer_size,
         "learning_starts": config.learning_starts,
         "random_near_obstacle": config.random_near_obstacle,
@@ -274,6 +286,7 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
         batch_size=p["batch_size"],
         tau=p["tau"],
         gamma=p["gamma"],
+        n_steps=p["n_steps"],
         train_freq=(1, "episode"),
         gradient_steps=-1,
         action_noise=noise,
@@ -282,7 +295,8 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
         target_noise_clip=p["noise_clip"],
         policy_kwargs={
             "net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]},
-            "optimizer_kwargs": {"fused": True},  # same Adam, one kernel: ~15 % faster updates
+            # the same Adam in one kernel: 2.2 ms per 128-128 gradient step, not 2.6-2.8
+            "optimizer_kwargs": {"fused": True},
         },
         seed=spec.seed,
         device=resolve_device(p["device"]),
@@ -477,9 +491,21 @@ def evaluate_cli(
     if not models:
         raise ParameterError("profile", f"no saved agents in {folder}; run the notebook first")
     robot = variant.split("_")[0]
-    per_seed = {m.parent.name: evaluate(m, env, episodes, seed, robot) for m in models}
+    per_seed = {
+        m.parent.name: evaluate(m, env, episodes, seed, robot, _trained_params(m)["physics_hz"])
+        for m in models
+    }
     return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
             "episodes_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
+
+
+def _trained_params(model_path: Path) -> dict[str, Any]:
+    """The training parameters recorded beside a saved model (its run's train.json)."""
+    import json
+
+    from roughnav.experiment import TRAIN_RECORD
+
+    return json.loads((model_path.parent / TRAIN_RECORD).read_text())["params"]
 
 
 def _evaluate_task(task: tuple[Any, ...]) -> dict[str, Any]:
@@ -505,7 +531,7 @@ def evaluate_runs(config: Td3SkidSteerConfig, specs: list[Any]) -> pd.DataFrame:
         worlds = WORLDS if robot == "husky" else ("B",)
         for world in worlds:
             tasks.append((spec.variant, spec.seed, robot, world, spec.run_dir / "model.zip",
-                          config.eval_episodes, 10_000 + spec.seed, config.physics_hz,
+                          config.eval_episodes, TEST_SEED_OFFSET + spec.seed, config.physics_hz,
                           (config.goal_sigma_start, config.goal_sigma_end)))  # fmt: skip
     return pd.DataFrame(parallel_map(_evaluate_task, tasks, desc="testing"))
 
@@ -614,6 +640,52 @@ def icr_fit(log: pd.DataFrame) -> tuple[Any, pd.DataFrame]:
             row.update(chi=part.chi, e=part.e, y_icr=part.y_icr)
         rows.append(row)
     return overall, pd.DataFrame(rows)
+
+
+def physics_rate_check(rates: tuple[float, ...] = (240.0, 120.0, 60.0)) -> pd.DataFrame:
+    """The Husky's flat-ground response at each physics rate against the first (the finest):
+    per rate, χ fitted to its ICR log (:func:`icr_log`), the largest and the mean relative
+    difference of the measured yaw rate over the turning commands and of the forward speed
+    over the moving ones, and the cost of one env step (ms, 300 steps of a fixed command
+    pattern in B)."""
+    import time
+
+    import numpy as np
+    import pandas as pd
+
+    def response(log: pd.DataFrame) -> pd.DataFrame:
+        return log.groupby(["v_cmd", "omega_cmd"])[["v", "omega"]].mean()
+
+    logs = {hz: icr_log(physics_hz=hz) for hz in rates}
+    ref = response(logs[rates[0]])
+    turning = ref.index.get_level_values("omega_cmd") != 0.0
+    moving = ref["v"].abs().to_numpy() > 0.1
+    rows = []
+    for hz, log in logs.items():
+        got = response(log)
+        d_omega = ((got["omega"] - ref["omega"]) / ref["omega"]).abs()[turning]
+        d_v = ((got["v"] - ref["v"]) / ref["v"]).abs()[moving]
+        env = make_env("B", "husky", physics_hz=hz)
+        env.reset(seed=0)
+        actions = [np.array([np.cos(k / 20), np.sin(k / 7)], dtype=np.float32) for k in range(300)]
+        t0 = time.perf_counter()
+        for a in actions:
+            if any(env.step(a)[2:4]):
+                env.reset()
+        step_ms = (time.perf_counter() - t0) / len(actions) * 1e3
+        env.close()
+        rows.append(
+            {
+                "physics_hz": hz,
+                "steps per action": round(hz * 0.1),
+                "chi": icr_fit(log)[0].chi,
+                "yaw rate: max rel. diff": float(d_omega.max()),
+                "yaw rate: mean rel. diff": float(d_omega.mean()),
+                "speed: max rel. diff": float(d_v.max()),
+                "env step (ms)": step_ms,
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 # -- training statistics and Table I ---------------------------------------------------------------

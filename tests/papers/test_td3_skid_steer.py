@@ -246,6 +246,36 @@ def test_gradient_ratio_scales_the_gradient_steps_after_each_episode():
     assert quick.gradient_ratio * quick.batch_size == 40  # Cimurs' samples per env step
 
 
+@pytest.mark.parametrize("n_steps", [1, 3])
+def test_td_targets_sum_n_rewards(n_steps):
+    """Every reward 1, no episode end, a target critic that says 0 and never moves (tau 0):
+    each TD target is the discounted sum of the next n rewards, 1 + g + ... + g^(n-1), except
+    at the newest transition (no later ones to sum, cut there)."""
+    import torch
+    from stable_baselines3.common.logger import Logger
+
+    from roughnav.agents.td3 import QStatTD3
+
+    env = td.make_env("B", "diffdrive")
+    gamma = 0.5
+    model = QStatTD3("MlpPolicy", env, gamma=gamma, tau=0.0, n_steps=n_steps, batch_size=64,
+                     policy_kwargs={"net_arch": [8]}, seed=0)  # fmt: skip
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    obs = np.zeros((1, 24), dtype=np.float32)
+    for _ in range(200):
+        model.replay_buffer.add(obs, obs, np.zeros((1, 2)), np.ones(1), np.zeros(1), [{}])
+    with torch.no_grad():
+        for param in model.critic_target.parameters():
+            param.zero_()
+    model.train(20, 64)
+    full = sum(gamma**i for i in range(n_steps))
+    assert model.q_stats[-1]["q_max"] == pytest.approx(full)
+    assert full - 0.01 < model.q_stats[-1]["q_avg"] <= full + 1e-6
+    env.close()
+    assert papers.resolve("td3_skid_steer", "quick").n_steps == 3
+    assert papers.resolve("td3_skid_steer", "paper").n_steps == 1  # Cimurs
+
+
 # -- analysis ---------------------------------------------------------------------------------
 
 
