@@ -155,7 +155,7 @@ class Td3SkidSteerConfig(PaperConfig):
             "n_steps": 3,
             "expl_decay_steps": 50_000,
             "curriculum_episodes": 420,
-            "eval_episodes": 50,
+            "eval_episodes": 100,
             "physics_hz": 60.0,
         },
         "paper": {},
@@ -357,9 +357,16 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
 
 
 def load_model(path: Path) -> Any:
+    """A saved agent, on the CPU. SB3 warns, loading one trained with n-step returns, that
+    ``n_steps`` is ignored beside the saved ``NStepReplayBuffer`` class: the buffer is set up
+    from that class and its saved n and γ, so the warning is silenced here."""
+    import warnings
+
     from roughnav.agents.td3 import QStatTD3
 
-    return QStatTD3.load(path, device="cpu")
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="`n_steps=", category=UserWarning)
+        return QStatTD3.load(path, device="cpu")
 
 
 def policy_of(model: Any) -> Callable[[np.ndarray], np.ndarray]:

@@ -2,6 +2,7 @@
 statistics, the ICR fit, the convergence rule, run specs and the CLI."""
 
 import math
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -247,7 +248,7 @@ def test_gradient_ratio_scales_the_gradient_steps_after_each_episode():
 
 
 @pytest.mark.parametrize("n_steps", [1, 3])
-def test_td_targets_sum_n_rewards(n_steps):
+def test_td_targets_sum_n_rewards(n_steps, tmp_path):
     """Every reward 1, no episode end, a target critic that says 0 and never moves (tau 0):
     each TD target is the discounted sum of the next n rewards, 1 + g + ... + g^(n-1), except
     at the newest transition (no later ones to sum, cut there)."""
@@ -272,6 +273,12 @@ def test_td_targets_sum_n_rewards(n_steps):
     assert model.q_stats[-1]["q_max"] == pytest.approx(full)
     assert full - 0.01 < model.q_stats[-1]["q_avg"] <= full + 1e-6
     env.close()
+    model.save(tmp_path / "m.zip")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # load_model silences SB3's n_steps warning, nothing else
+        loaded = td.load_model(tmp_path / "m.zip")
+    assert loaded.n_steps == n_steps and loaded.gamma == gamma
+    assert getattr(loaded.replay_buffer, "n_steps", 1) == n_steps
     assert papers.resolve("td3_skid_steer", "quick").n_steps == 3
     assert papers.resolve("td3_skid_steer", "paper").n_steps == 1  # Cimurs
 
