@@ -122,8 +122,8 @@ linger.round(1)
 #    proportion. Quick also takes one gradient step per *two* env steps on batches of 80
 #    (Cimurs: one per step, batches of 40 — the same number of samples per env step, but
 #    half the critic, actor and target-network updates, τ unchanged): the learner costs
-#    more than the simulated Husky on this CPU, so halving its steps buys 100k env steps
-#    inside the notebook's budget where one step per env step afforded 60k. Quick's TD
+#    more than the simulated Husky on this CPU, so halving its steps buys env steps inside
+#    the notebook's budget (the training-cost table in section 4 has the rates). Quick's TD
 #    targets also sum three rewards before bootstrapping (n-step returns, n = 3, SB3's
 #    `NStepReplayBuffer`; Cimurs: one), which carries the goal's reward back faster.
 #    `paper` trains in A, B and C with 800-600 networks on 5 seeds, with Cimurs' ratio,
@@ -194,7 +194,8 @@ rates = td.physics_rate_check()
 save_table(rates, out, "physics_rate_check")
 for r in rates.to_dict("records")[1:]:
     print(f"{r['physics_hz']:g} Hz: yaw rate within {r['yaw rate: max rel. diff']:.1%} of "
-          f"240 Hz's, chi {r['chi']:.3f} (240 Hz: {rates['chi'].iloc[0]:.3f}), "
+          f"{rates['physics_hz'].iloc[0]:g} Hz's, chi {r['chi']:.3f} "
+          f"({rates['physics_hz'].iloc[0]:g} Hz: {rates['chi'].iloc[0]:.3f}), "
           f"{r['env step (ms)']:.2f} ms per env step")  # fmt: skip
 print(f"this profile trains at {config.physics_hz:g} Hz")
 rates.round(3)
@@ -247,7 +248,9 @@ save_figure(fig, out, "fig6_7_8_q_stats")
 # "Converged" by a stated rule (`td.converged`): between the fourth and the last fifth of
 # training the average Q moves by at most 10 % and the critic loss does not rise by more than
 # 10 %. Q values depend on γ and the reward scale, so ours (γ = 0.97) are not on the paper's
-# scale (Cimurs' γ); the verdict column is what compares.
+# scale (Cimurs' γ); the verdict column is what compares. Where `n_steps` > 1 (quick) the
+# targets behind Qavg, Qmax and the loss are n-step returns: the same values in expectation,
+# but each sums n sampled rewards, and those of exploratory actions are not corrected for.
 
 # %%
 t1_runs = td.table1(q_stats, records)

@@ -420,7 +420,7 @@ def target_metrics(targets: pd.DataFrame) -> dict[str, float]:
 
 
 def drive(
-    model: Path | Any,
+    model: str | Path | Any,
     world: str,
     n_targets: int,
     seed: int,
@@ -431,11 +431,12 @@ def drive(
     """The :func:`drive_targets` table of an agent (a saved agent's path, or the model loaded)
     on ``world`` over ``n_targets`` fresh targets (``seed``); ``min_speed`` > 0 drives it in
     the authors' test mode (:func:`floored_policy`)."""
-    from pathlib import Path
+    import os
 
     env = make_eval_env(world, arrive_distance)
     try:
-        policy = policy_of(load_model(model) if isinstance(model, Path) else model)
+        saved = isinstance(model, str | os.PathLike)
+        policy = policy_of(load_model(model) if saved else model)
         if min_speed > 0.0:
             policy = floored_policy(policy, min_speed)
         table = drive_targets(policy, env, n_targets, seed, max_steps_per_target)

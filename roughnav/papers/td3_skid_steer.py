@@ -472,11 +472,11 @@ def episode_metrics(episodes: pd.DataFrame) -> dict[str, float]:
 
 def evaluate(
     model_path: Path, world: str, n_episodes: int, seed: int, robot: str = "husky",
-    physics_hz: float = 120.0,
+    physics_hz: float = 120.0, goal_sigma: tuple[float, float] = (1.5, 3.5),
 ) -> dict[str, float]:  # fmt: skip
     """Metrics of a saved agent driving ``robot`` in ``world`` over fresh episodes."""
     table = run_episodes(policy_of(load_model(model_path)), world, robot, n_episodes, seed,
-                         physics_hz)  # fmt: skip
+                         physics_hz, goal_sigma)  # fmt: skip
     return episode_metrics(table)
 
 
@@ -498,10 +498,11 @@ def evaluate_cli(
     if not models:
         raise ParameterError("profile", f"no saved agents in {folder}; run the notebook first")
     robot = variant.split("_")[0]
-    per_seed = {
-        m.parent.name: evaluate(m, env, episodes, seed, robot, _trained_params(m)["physics_hz"])
-        for m in models
-    }
+    per_seed = {}
+    for m in models:  # at the physics rate and goal spread the agent was trained with
+        trained = _trained_params(m)
+        per_seed[m.parent.name] = evaluate(m, env, episodes, seed, robot, trained["physics_hz"],
+                                           tuple(trained["goal_sigma"]))  # fmt: skip
     return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
             "episodes_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
 
@@ -512,7 +513,11 @@ def _trained_params(model_path: Path) -> dict[str, Any]:
 
     from roughnav.experiment import TRAIN_RECORD
 
-    return json.loads((model_path.parent / TRAIN_RECORD).read_text())["params"]
+    record = model_path.parent / TRAIN_RECORD
+    if not record.exists():
+        raise ParameterError("profile", f"{model_path} has no {TRAIN_RECORD} beside it; "
+                             "run the notebook to train and record it")  # fmt: skip
+    return json.loads(record.read_text())["params"]
 
 
 def _evaluate_task(task: tuple[Any, ...]) -> dict[str, Any]:
@@ -652,26 +657,33 @@ def icr_fit(log: pd.DataFrame) -> tuple[Any, pd.DataFrame]:
 def physics_rate_check(rates: tuple[float, ...] = (240.0, 120.0, 60.0)) -> pd.DataFrame:
     """The Husky's flat-ground response at each physics rate against the first (the finest):
     per rate, χ fitted to its ICR log (:func:`icr_log`), the largest and the mean relative
-    difference of the measured yaw rate over the turning commands and of the forward speed
-    over the moving ones, and the cost of one env step (ms, 300 steps of a fixed command
-    pattern in B)."""
+    difference of the measured yaw rate from the first rate's over the commands where that
+    turns the robot (|ω| > 0.1 rad/s), the same for the forward speed where it drives
+    (|v| > 0.1 m/s), and the cost of one env step (ms: 300 steps of a fixed command pattern
+    in B, resets included)."""
     import time
 
     import numpy as np
     import pandas as pd
 
+    from roughnav.envs.skid_steer import CONTROL_DT
+
     def response(log: pd.DataFrame) -> pd.DataFrame:
         return log.groupby(["v_cmd", "omega_cmd"])[["v", "omega"]].mean()
 
+    def rel_diff(got: pd.Series, ref: pd.Series, where: pd.Series) -> pd.Series:
+        return ((got[where] - ref[where]) / ref[where]).abs()
+
     logs = {hz: icr_log(physics_hz=hz) for hz in rates}
     ref = response(logs[rates[0]])
-    turning = ref.index.get_level_values("omega_cmd") != 0.0
-    moving = ref["v"].abs().to_numpy() > 0.1
+    turning, moving = ref["omega"].abs() > 0.1, ref["v"].abs() > 0.1
     rows = []
     for hz, log in logs.items():
         got = response(log)
-        d_omega = ((got["omega"] - ref["omega"]) / ref["omega"]).abs()[turning]
-        d_v = ((got["v"] - ref["v"]) / ref["v"]).abs()[moving]
+        if not got.index.equals(ref.index):
+            raise ValueError(f"the {hz:g} Hz log has other commands than the {rates[0]:g} Hz one")
+        d_omega = rel_diff(got["omega"], ref["omega"], turning)
+        d_v = rel_diff(got["v"], ref["v"], moving)
         env = make_env("B", "husky", physics_hz=hz)
         env.reset(seed=0)
         actions = [np.array([np.cos(k / 20), np.sin(k / 7)], dtype=np.float32) for k in range(300)]
@@ -684,11 +696,12 @@ def physics_rate_check(rates: tuple[float, ...] = (240.0, 120.0, 60.0)) -> pd.Da
         rows.append(
             {
                 "physics_hz": hz,
-                "steps per action": round(hz * 0.1),
+                "steps per action": round(hz * CONTROL_DT),
                 "chi": icr_fit(log)[0].chi,
                 "yaw rate: max rel. diff": float(d_omega.max()),
                 "yaw rate: mean rel. diff": float(d_omega.mean()),
                 "speed: max rel. diff": float(d_v.max()),
+                "speed: mean rel. diff": float(d_v.mean()),
                 "env step (ms)": step_ms,
             }
         )

@@ -243,7 +243,6 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(
     monkeypatch.setattr(dm, "load_model", lambda path: loads.append(path) or load_model(path))
     table = dm.stall_analysis(config, [spec], world="a")
     assert loads == [spec_dir / "model.zip"]  # one load serves the drive and the critic
-    monkeypatch.setattr(dm, "load_model", load_model)
     row = table.iloc[0]
     assert row["targets"] == config.eval_targets
     assert 0 <= row["standing_still"] <= row["timeouts"] <= row["targets"]

@@ -249,9 +249,11 @@ def test_gradient_ratio_scales_the_gradient_steps_after_each_episode():
 
 @pytest.mark.parametrize("n_steps", [1, 3])
 def test_td_targets_sum_n_rewards(n_steps, tmp_path):
-    """Every reward 1, no episode end, a target critic that says 0 and never moves (tau 0):
-    each TD target is the discounted sum of the next n rewards, 1 + g + ... + g^(n-1), except
-    at the newest transition (no later ones to sum, cut there)."""
+    """Every reward 1, no episode end, a target critic that says 1 whatever it is asked and
+    never moves (tau 0): a TD target sums the next n rewards and bootstraps with g^n,
+    1 + g + ... + g^(n-1) + g^n, except at the newest n - 1 transitions (fewer rewards to sum,
+    cut there, and bootstrapped with g^k). With g = 0.5: 1.5 for n = 1; 1.875 for n = 3, and
+    1.5 or 1.75 at the cut ones (a target bootstrapped with g instead of g^3 would be 2.25)."""
     import torch
     from stable_baselines3.common.logger import Logger
 
@@ -268,10 +270,13 @@ def test_td_targets_sum_n_rewards(n_steps, tmp_path):
     with torch.no_grad():
         for param in model.critic_target.parameters():
             param.zero_()
+        for q_net in model.critic_target.q_networks:
+            q_net[-1].bias.fill_(1.0)
     model.train(20, 64)
-    full = sum(gamma**i for i in range(n_steps))
+    full = sum(gamma**i for i in range(n_steps)) + gamma**n_steps
+    assert full == (1.5 if n_steps == 1 else 1.875)
     assert model.q_stats[-1]["q_max"] == pytest.approx(full)
-    assert full - 0.01 < model.q_stats[-1]["q_avg"] <= full + 1e-6
+    assert 1.5 - 1e-6 <= model.q_stats[-1]["q_avg"] <= full + 1e-6
     env.close()
     model.save(tmp_path / "m.zip")
     with warnings.catch_warnings():
@@ -349,6 +354,43 @@ def test_evaluate_cli_errors_name_the_parameter(tmp_path, monkeypatch):
     monkeypatch.setattr("roughnav.paths.RESULTS_DIR", tmp_path)
     with pytest.raises(ParameterError, match="no saved agents"):
         td.evaluate_cli("quick", "B", 1, 0)
+    seed_dir = tmp_path / "td3_skid_steer" / "quick" / "agents" / "husky_B" / "seed0"
+    seed_dir.mkdir(parents=True)
+    (seed_dir / "model.zip").write_bytes(b"")
+    with pytest.raises(ParameterError, match=r"no train\.json"):
+        td.evaluate_cli("quick", "B", 1, 0)
+    # with its record, the CLI tests at the recorded physics rate and goal spread
+    (seed_dir / "train.json").write_text('{"params": {"physics_hz": 60.0, "goal_sigma": [1, 2]}}')
+    calls = []
+    monkeypatch.setattr(td, "evaluate", lambda *a: calls.append(a) or {"success": 1.0})
+    out = td.evaluate_cli("quick", "A", 3, 5)
+    assert calls == [(seed_dir / "model.zip", "A", 3, 5, "husky", 60.0, (1, 2))]
+    assert out["per_seed"] == {"seed0": {"success": 1.0}}
+
+
+def test_physics_rate_check_compares_each_rate_with_the_finest(monkeypatch):
+    """Synthetic logs: at rate r every yaw rate is (1 + 240 / r / 100 - 0.01) times 240 Hz's
+    (120 Hz: +1 %, 60 Hz: +3 %), speeds 2 % slower below 240 Hz; chi is the rate / 1000."""
+    from types import SimpleNamespace
+
+    def fake_log(physics_hz):
+        k = 240.0 / physics_hz / 100 - 0.01
+        rows = [{"v_cmd": v, "omega_cmd": w, "v": v * (1 - 0.02 * (physics_hz < 240)),
+                 "omega": w * (1 + k), "v_lat": 0.0, "v_left": 0.0, "v_right": 0.0}
+                for v, w in [(0.0, 1.0), (0.5, 0.0), (0.5, -0.5)] for _ in range(3)]  # fmt: skip
+        return pd.DataFrame(rows).assign(hz=physics_hz)
+
+    monkeypatch.setattr(td, "icr_log", fake_log)
+    monkeypatch.setattr(
+        td, "icr_fit", lambda log: (SimpleNamespace(chi=log["hz"].iloc[0] / 1000), None)
+    )
+    table = td.physics_rate_check((240.0, 120.0, 60.0)).set_index("physics_hz")
+    np.testing.assert_allclose(table["yaw rate: max rel. diff"], [0.0, 0.01, 0.03], atol=1e-12)
+    np.testing.assert_allclose(table["yaw rate: mean rel. diff"], [0.0, 0.01, 0.03], atol=1e-12)
+    np.testing.assert_allclose(table["speed: max rel. diff"], [0.0, 0.02, 0.02], atol=1e-12)
+    assert list(table["chi"]) == [0.24, 0.12, 0.06]
+    assert list(table["steps per action"]) == [24, 12, 6]
+    assert (table["env step (ms)"] > 0).all()
 
 
 def test_episode_metrics_and_near_goal_excess():
@@ -405,7 +447,7 @@ def test_q_statistics_are_placed_at_the_env_step_they_ran(tmp_path):
     """One training iteration per episode after the warm-up, at that episode's last step,
     with round(ratio x its length) gradient steps (never fewer than one)."""
     # smoke trains 600 steps: the first episode (at most 500 steps) ends within the warm-up
-    overrides = {"learning_starts": 500, "gradient_ratio": 0.5}
+    overrides = {"learning_starts": 500, "gradient_ratio": 0.5, "n_steps": 3}
     config = papers.resolve("td3_skid_steer", "smoke", overrides=overrides)
     spec = next(s for s in td.run_specs(config, tmp_path) if s.variant == "diffdrive_B")
     spec.run_dir.mkdir(parents=True)
@@ -424,6 +466,8 @@ def test_q_statistics_are_placed_at_the_env_step_they_ran(tmp_path):
         td.iteration_steps(stats, episodes.iloc[:-1], 500)
     with pytest.raises(ValueError, match="iterations"):
         td.iteration_steps(stats, episodes, 0)
+    model = td.load_model(spec.run_dir / "model.zip")  # the trainer passed n_steps through
+    assert model.n_steps == 3 and model.replay_buffer.n_steps == 3
 
 
 def test_step_bins_put_late_episodes_in_the_last_bin():
