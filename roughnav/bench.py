@@ -36,23 +36,26 @@ TARGETS = {
 """Steps/s targets on a 2-core CPU, one process (issue: simulation core)."""
 
 
-def _make(env_id: str) -> Any:
+def _make(env_id: str, **env_kwargs: Any) -> Any:
     import gymnasium as gym
 
     import roughnav  # noqa: F401  (registers the envs)
 
-    return gym.make(env_id).unwrapped
+    return gym.make(env_id, **env_kwargs).unwrapped
 
 
-def time_env_steps(env_id: str, steps: int, seed: int = 0, floor: bool = True) -> dict[str, Any]:
+def time_env_steps(
+    env_id: str, steps: int, seed: int = 0, floor: bool = True, **env_kwargs: Any
+) -> dict[str, Any]:
     """Steps/s of ``step()`` alone, the mean reset time, and (with ``floor``) the time of each
-    primitive call, made once after every step on the state the step left.
+    primitive call, made once after every step on the state the step left. ``env_kwargs`` go
+    to ``gym.make`` (a world, a robot, a physics rate).
 
     Seeded random actions; the clock covers ``step()`` only, so resets (a new arena or a new
     terrain) are reported apart. Timing the primitives along the same trajectory keeps env and
     floor comparable: a depth frame costs more looking at a hillside than at the sky.
     """
-    env = _make(env_id)
+    env = _make(env_id, **env_kwargs)
     env.action_space.seed(seed)
     t = time.perf_counter()
     env.reset(seed=seed)

@@ -659,13 +659,11 @@ def physics_rate_check(rates: tuple[float, ...] = (240.0, 120.0, 60.0)) -> pd.Da
     per rate, χ fitted to its ICR log (:func:`icr_log`), the largest and the mean relative
     difference of the measured yaw rate from the first rate's over the commands where that
     turns the robot (|ω| > 0.1 rad/s), the same for the forward speed where it drives
-    (|v| > 0.1 m/s), and the cost of one env step (ms: 300 steps of a fixed command pattern
-    in B, resets included)."""
-    import time
-
-    import numpy as np
+    (|v| > 0.1 m/s), and the cost of one env step in B (ms, ``step()`` alone over 300 seeded
+    random actions: :func:`roughnav.bench.time_env_steps`)."""
     import pandas as pd
 
+    from roughnav.bench import time_env_steps
     from roughnav.envs.skid_steer import CONTROL_DT
 
     def response(log: pd.DataFrame) -> pd.DataFrame:
@@ -684,15 +682,9 @@ def physics_rate_check(rates: tuple[float, ...] = (240.0, 120.0, 60.0)) -> pd.Da
             raise ValueError(f"the {hz:g} Hz log has other commands than the {rates[0]:g} Hz one")
         d_omega = rel_diff(got["omega"], ref["omega"], turning)
         d_v = rel_diff(got["v"], ref["v"], moving)
-        env = make_env("B", "husky", physics_hz=hz)
-        env.reset(seed=0)
-        actions = [np.array([np.cos(k / 20), np.sin(k / 7)], dtype=np.float32) for k in range(300)]
-        t0 = time.perf_counter()
-        for a in actions:
-            if any(env.step(a)[2:4]):
-                env.reset()
-        step_ms = (time.perf_counter() - t0) / len(actions) * 1e3
-        env.close()
+        timing = time_env_steps("roughnav/SkidSteerNav-v0", 300, floor=False, world="B",
+                                robot="husky", physics_hz=hz)  # fmt: skip
+        step_ms = 1e3 / timing["steps_per_s"]
         rows.append(
             {
                 "physics_hz": hz,
