@@ -38,6 +38,7 @@ import imageio.v3 as iio
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from IPython.display import display
 
 from roughnav import papers, sweep
 from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
@@ -71,31 +72,55 @@ config.table()
 #    nearest obstacle (a dense 360° scan), not on the ten sparse beams, so nothing slips
 #    between beams. The ten beams are still the whole observation.
 # 3. **Actor output.** SB3's actor ends in tanh for both outputs; the env maps the first one
-#    affinely onto v ∈ [0, 0.5] m/s, which is a sigmoid of twice the pre-activation — the
-#    paper's sigmoid. The critic concatenates state and action at its input (SB3), where Tai
-#    et al. merge the action at the second layer.
+#    affinely onto v ∈ [0, 0.5] m/s (or [floor, 0.5] m/s, deviation 8), which is a sigmoid of
+#    twice the pre-activation — the paper's sigmoid. The critic concatenates state and
+#    action at its input (SB3), where Tai et al. merge the action at the second layer.
 # 4. **Network size.** `paper` uses Tai et al.'s three 512-unit layers (the authors' code used
 #    400-300 with batch norm); `quick` uses 64-64 and `smoke` 32-32 to fit the CPU budget:
 #    on a CPU the gradient steps, not the simulator, bound the training speed.
 # 5. **Budgets and learner settings.** The paper gives no step counts, seeds or trial counts.
 #    `paper` trains 100k + 100k steps on 5 seeds with the authors' code's learner settings
-#    (Adam 1e-4, τ = 0.001, exploration std 1 decayed after the first third). `quick` trains
-#    10k + 40k steps on 2 seeds and, because a 4× shorter run with the authors' settings
-#    learns too little to evaluate, uses SB3's defaults Adam 1e-3 and τ = 0.005 with
-#    exploration std 0.5. The task — env, reward, observation, action — is the same.
+#    (Adam 1e-4, τ = 0.001, exploration std 1 decayed after the first third, a gradient step
+#    on 64 transitions every env step). `quick` trains 20k + 140k steps on 2 seeds and,
+#    because a shorter run with the authors' settings learns too little to evaluate, uses
+#    SB3's defaults Adam 1e-3 and τ = 0.005 with exploration std 0.5, and takes a gradient
+#    step on 256 transitions every 4th env step (`train_freq`, `batch_size`): as many sampled
+#    transitions per env step as the authors' code, a quarter of the updates, so the CPU
+#    can afford more env steps. Adam is PyTorch's fused kernel (the same update, faster).
+#    The reward, observation and action are the same.
 # 6. **Worlds.** The paper shows its unseen worlds only in pictures: ours are drawn once from
 #    fixed seeds (5 mixed obstacles in unseen 1; 8 with narrower gaps in unseen 2). The
 #    authors' code samples targets in ±3.6 m (an 8 × 8 m world); we follow the text's 4 × 4 m.
 # 7. **Episodes.** 250 steps, as in the authors' training loop; a reached target respawns
 #    without ending the episode. Evaluation counts targets: each has 250 steps to be reached,
 #    within 0.5 m — the authors' code's testing radius (0.2 m while training).
+# 8. **Speed floor** (`speed_floor`, `quick`: always). The authors' test loop never lets the
+#    linear command fall below 0.05 m/s (`test_min_speed`); their training loop has no floor.
+#    `quick` gives the robot that floor in training and in every evaluation, so the agent is
+#    trained on the robot it is tested on. Without it, greedy agents stop in front of
+#    obstacles and stay there (section 7 measures this when the floor is off); with it only
+#    at test time they drive into them instead (section 7's test-mode table).
+# 9. **Stage (b)'s world** (`stage_b_world`, `quick`: b_random). The paper fine-tunes among
+#    four cubes at the corners. `quick` fine-tunes among four obstacles of the unseen
+#    worlds' shapes and sizes placed at random, redrawn every episode: corner cubes never put
+#    an obstacle between the robot and a target in the middle of the arena. The unseen
+#    worlds stay unseen as layouts — each is one fixed layout drawn from its own seed — but
+#    no longer as kinds of obstacle. World (b) is still evaluated in section 3.
+#
+# What each of deviations 8 and 9 contributes is measured by the sweep `deviations`
+# (section 7).
 
 # %% [markdown]
 # ## 2. Train: the curriculum (a → b) and, as an ablation, (b) from scratch
 #
-# Each seed trains in its own process; a finished run is loaded, not retrained.
+# Each seed trains in its own process; a finished run is loaded, not retrained. Stage (b)
+# trains in the world `stage_b_world` names:
 
 # %%
+print(
+    f"stage (b) world: {config.stage_b_world}; robot speed floor in training and "
+    f"evaluation: {config.robot_min_speed} m/s"
+)
 specs = dm.run_specs(config, out / "agents")
 records = run_all(specs)
 pd.DataFrame(
@@ -128,7 +153,9 @@ save_figure(fig, out, "fig3_training_curves")
 # ## 3. Evaluation on the training world (b) and the two unseen worlds
 #
 # Every agent drives to `eval_targets` fresh targets per world (evaluation seeds disjoint
-# from training seeds). A target ends as reached, collision (the robot restarts) or time-out.
+# from training seeds), on the robot it was trained with (its speed floor). A target ends as
+# reached, collision (the robot restarts) or time-out. World (b) is the paper's stage (b),
+# four corner cubes, whichever world stage (b) trained in.
 
 # %%
 driven = dm.drive_runs(config, specs)  # the driven targets, kept for section 7
@@ -146,7 +173,8 @@ table
 best = next(s for s in specs if s.variant == "curriculum")
 fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
 for ax, world in zip(axes, dm.EVAL_WORLDS, strict=True):
-    env = dm.make_eval_env(world, config.eval_arrive_distance)
+    env = dm.make_eval_env(world, config.eval_arrive_distance,
+                           robot_min_speed=config.robot_min_speed)  # fmt: skip
     run = dm.drive_targets(dm.policy_of(dm.load_model(best.run_dir / "model.zip")), env, 5, 7, 250)
     draw_layout(ax, env.arena.layout)
     for points, row in zip(run.attrs["trajectories"], run.to_dict("records"), strict=True):
@@ -218,7 +246,8 @@ pd.Series(reaction, name="reaction time (s)")
 # %% [markdown]
 # ## 6. Ablation: is the curriculum needed?
 #
-# The same total steps spent on world (b) from scratch, evaluated like the curriculum agents.
+# The same total steps spent on stage (b)'s world from scratch, evaluated like the
+# curriculum agents.
 
 # %%
 ablation = table[table["world"] == "unseen1"][["variant", "success", "success_ci", "collision",
@@ -227,15 +256,16 @@ save_table(ablation, out, "ablation_curriculum_vs_scratch")
 ablation
 
 # %% [markdown]
-# ## 7. Why the agent falls short: standing still, and the authors' test mode
+# ## 7. Standing still, the speed floor, and what each deviation contributes
 #
-# Most failures that are not collisions are time-outs. For each curriculum agent, the table
-# counts its time-outs in unseen env 1 (the evaluation's targets), how many of them end with
-# the robot standing still (less than 5 cm moved in its last 100 steps), and asks the critic
-# at each time-out's last state: is the actor's command (stop) worth more than driving on at
-# full speed with the same turn? Standing still forever is worth nothing; a critic that
-# prefers it has learned that stopping for one step and then driving on — what exploration
-# noise always did in training — costs almost nothing.
+# For each curriculum agent, the table counts its time-outs in unseen env 1 (the
+# evaluation's targets), how many of them end with the robot standing still (less than 5 cm
+# moved in its last 100 steps), and asks the critic at each time-out's last state: is the
+# actor's command worth more than driving on at full speed with the same turn? Standing still
+# forever is worth nothing; a critic that prefers it has learned that stopping for one step
+# and then driving on — what exploration noise always did in training — costs almost
+# nothing. A robot with a speed floor (deviation 8) cannot stand still, so with the floor
+# this counts none.
 
 # %%
 cur_specs = [s for s in specs if s.variant == "curriculum"]
@@ -245,24 +275,51 @@ stalls
 
 # %% [markdown]
 # The authors' own test loop never lets the linear command fall below 0.05 m/s
-# (`test_min_speed`, from their code). The same agents evaluated that way, beside the plain
-# evaluation of section 3:
+# (`test_min_speed`, from their code). Agents trained without a floor are evaluated that way
+# too, beside the plain evaluation of section 3; agents trained with it already drive so.
 
 # %%
-floor_seed = dm.evaluate_runs(config, cur_specs, min_speed=config.test_min_speed)
-floor_seed["variant"] = "curriculum, test floor"
-floor_table = dm.aggregate(pd.concat([per_seed[per_seed["variant"] == "curriculum"], floor_seed]))
-save_table(floor_table, out, "evaluation_test_floor")
-floor_table[["variant", "world", "success", "success_ci", "collision", "collision_ci",
-             "timeout", "timeout_ci"]]  # fmt: skip
+floor_seed = None
+if config.speed_floor == "test":
+    floor_seed = dm.evaluate_runs(config, cur_specs, min_speed=config.test_min_speed)
+    floor_seed["variant"] = "curriculum, test floor"
+    floor_table = dm.aggregate(
+        pd.concat([per_seed[per_seed["variant"] == "curriculum"], floor_seed])
+    )
+    save_table(floor_table, out, "evaluation_test_floor")
+    display(floor_table[["variant", "world", "success", "success_ci", "collision",
+                         "collision_ci", "timeout", "timeout_ci"]])  # fmt: skip
+else:
+    print(
+        f"trained and evaluated with the floor ({config.robot_min_speed} m/s): the test "
+        "mode is the plain evaluation of section 3"
+    )
+
+# %% [markdown]
+# ### Deviations 8 and 9: the `deviations` sweep
+#
+# The sweep `deviations` (in `notebooks/ddpg_mapless.sweeps.yaml`; run with
+# `roughnav sweep ddpg_mapless --name deviations`) runs this whole notebook with the speed
+# floor at test time only or always, and stage (b) in the paper's corner cubes or in random
+# layouts — four points, everything else at this profile. Here we read its merged table if it
+# has been run at this profile.
+
+# %%
+merged_dev = sweep.load_merged("ddpg_mapless", profile, "deviations", hint=True)
+deviations = None
+if merged_dev is not None:
+    deviations = dm.deviations_table(merged_dev)
+    save_figure(dm.plot_deviations(deviations, dm.paper_success()), out, "deviations_sweep")
+    save_table(deviations, out, "deviations_sweep")
+deviations
 
 # %% [markdown]
 # ### Training longer: the `budget` sweep
 #
 # Would more steps close the gap? The sweep `budget` (in `notebooks/ddpg_mapless.sweeps.yaml`;
-# run with `roughnav sweep ddpg_mapless --name budget`) runs this whole notebook at the
-# profile's stage-(b) length and at three times it. Here we read its merged table if it has
-# been run at this profile.
+# run with `roughnav sweep ddpg_mapless --name budget`) runs this whole notebook at half the
+# quick profile's stage-(b) length and at its full length. Here we read its merged table if
+# it has been run at this profile.
 
 # %%
 merged = sweep.load_merged("ddpg_mapless", profile, "budget", hint=True)
@@ -277,7 +334,8 @@ budget
 # ## 8. One episode in unseen world 1
 
 # %%
-frames = dm.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250)
+frames = dm.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250,
+                          robot_min_speed=config.robot_min_speed)  # fmt: skip
 iio.imwrite(out / "episode_unseen1.gif", np.stack(frames[::2]), duration=200, loop=0)
 plt.imshow(frames[-1])
 plt.axis("off")
@@ -338,7 +396,9 @@ write_metrics(
         ),
         "success_unseen1_test_floor": interval_estimate(
             floor_seed[floor_seed["world"] == "unseen1"]["success"].to_numpy()
-        ).value,
+        ).value
+        if floor_seed is not None
+        else float("nan"),
     },
     headline="success_unseen1",
     ci=(success1.low, success1.high),

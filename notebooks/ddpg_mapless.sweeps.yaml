@@ -11,10 +11,19 @@ sweeps:
       seed: 0..1
     jobs: 2
   budget:
-    # Does training longer close the gap to the paper's 100 %? The whole notebook (both
-    # variants, the profile's seeds) at the quick stage-(b) length and at three times it.
+    # Does training longer help? The whole notebook (both variants, the profile's seeds) at
+    # half the quick profile's stage-(b) length and at its full length.
     profile: quick
     grid:
-      steps_stage_b: [40000, 120000]
+      steps_stage_b: [70000, 140000]
     jobs: 1                     # one point at a time ...
     cpus_per_point: 2           # ... training its agents two at a time
+  deviations:
+    # What deviations 8 and 9 of the notebook contribute: the authors' speed floor at test
+    # time only or always, stage (b) in the paper's corner cubes or in random layouts.
+    profile: quick
+    grid:
+      speed_floor: [test, always]
+      stage_b_world: [b, b_random]
+    jobs: 1
+    cpus_per_point: 2

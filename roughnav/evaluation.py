@@ -132,6 +132,26 @@ def deterministic_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
     return act
 
 
+def trained_params(model_path: Any) -> dict[str, Any]:
+    """The training parameters recorded beside a saved model (its run's train.json), so that
+    an agent is evaluated on the robot and world it was trained for.
+
+    Raises:
+        ParameterError: (``profile``) when no train.json lies beside the model.
+    """
+    import json
+    from pathlib import Path
+
+    from roughnav.config import ParameterError
+    from roughnav.experiment import TRAIN_RECORD
+
+    record = Path(model_path).parent / TRAIN_RECORD
+    if not record.exists():
+        raise ParameterError("profile", f"{model_path} has no {TRAIN_RECORD} beside it; "
+                             "run the notebook to train and record it")  # fmt: skip
+    return json.loads(record.read_text())["params"]
+
+
 def aggregate_seeds(
     per_seed: pd.DataFrame,
     metrics: tuple[str, ...],

@@ -5,8 +5,9 @@ a TurtleBot-like diff drive that never reverses (v in [0, 0.5] m/s, omega in [-0
 rad/s, Sec. III-A), ten range findings over the front 180 degrees normalised by 3.5 m, the
 target in polar coordinates and the previous action (the 14-D state of Tai et al.), the reward
 of Sec. III-C, and targets that respawn on arrival. ``world`` picks the arena: the curriculum's
-``a`` (no obstacles) and ``b`` (four corner cubes), and the evaluation worlds ``unseen1``,
-``unseen2`` and ``moving`` (Figs. 2, 4, 6).
+``a`` (no obstacles) and ``b`` (four corner cubes), the evaluation worlds ``unseen1``,
+``unseen2`` and ``moving`` (Figs. 2, 4, 6), and ``b_random``: stage (b)'s four obstacles placed
+at random and redrawn every episode (a training world of ours, not the paper's).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ ARRIVE_DISTANCE = 0.2
 """c_d: the target is reached within 0.2 m (authors' code, training threshold, line 35)."""
 EPISODE_STEPS = 250
 """Steps per episode (authors' code, ddpg_stage_1.py line 72: ``one_round_step >= 250``)."""
-WORLDS = ("a", "b", "unseen1", "unseen2", "moving")
+WORLDS = ("a", "b", "b_random", "unseen1", "unseen2", "moving")
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,19 @@ UNSEEN2 = ArenaSpec(
 )
 """Unseen env 2 (Fig. 4b): more obstacles and narrower passages than unseen env 1."""
 
+B_RANDOM = ArenaSpec(
+    size_x=ARENA_SIZE,
+    size_y=ARENA_SIZE,
+    n_obstacles=4,
+    shapes=("box", "cylinder", "sphere"),
+    size_range=(0.3, 0.5),
+    height=0.4,
+    min_clearance=0.5,
+)
+"""``b_random``: four obstacles of the unseen worlds' shapes and sizes at random positions,
+redrawn at every reset; never one of the fixed unseen layouts (those are drawn from their own
+seeds, :data:`UNSEEN_LAYOUT_SEEDS`)."""
+
 UNSEEN_LAYOUT_SEEDS = {"unseen1": 101, "unseen2": 202}
 """Each unseen env is one fixed world, as in the paper; these seeds draw them."""
 
@@ -104,6 +118,8 @@ def world_arena(world: str) -> dict[str, Any]:
         return {"arena": "empty_4x4"}
     if world == "b":
         return {"arena": "four_corners_4x4"}
+    if world == "b_random":
+        return {"arena": B_RANDOM}
     if world in UNSEEN_LAYOUT_SEEDS:
         spec = UNSEEN1 if world == "unseen1" else UNSEEN2
         return {"arena": spec, "layout_seed": UNSEEN_LAYOUT_SEEDS[world]}
@@ -123,7 +139,9 @@ class MaplessNavEnv(FlatNavEnv):
     Collision is the paper's ``min x_t < c_o`` evaluated on the exact distance from the
     robot's centre to the nearest obstacle (a dense 360 degree scan), not on the ten sparse
     beams, so an obstacle between two beams still counts. ``layout`` replaces the world's
-    arena with an explicit one (the Fig. 6 probes).
+    arena with an explicit one (the Fig. 6 probes). ``min_speed`` > 0 is a speed floor: the
+    action then maps onto v in [min_speed, 0.5] m/s (``v = min_speed + (0.5 - min_speed)
+    (a0 + 1) / 2``), the robot's command range.
     """
 
     def __init__(
@@ -132,10 +150,14 @@ class MaplessNavEnv(FlatNavEnv):
         world: str = "a",
         arrive_distance: float = ARRIVE_DISTANCE,
         layout: Layout | None = None,
+        min_speed: float = 0.0,
         render_mode: str | None = None,
     ) -> None:
+        if not 0.0 <= min_speed < V_MAX:
+            raise ValueError(f"min_speed must be in [0, {V_MAX}) m/s, got {min_speed!r}")
         self.world_name = world
-        robot = functools.partial(DiffDrive, v_max=V_MAX, omega_max=OMEGA_MAX, v_min=0.0)
+        self.min_speed = float(min_speed)
+        robot = functools.partial(DiffDrive, v_max=V_MAX, omega_max=OMEGA_MAX, v_min=min_speed)
         radius = 0.105  # TurtleBot3 Burger footprint, the DiffDrive default
         arena = world_arena(world) if layout is None else {"arena": layout}
         super().__init__(
@@ -159,5 +181,6 @@ class MaplessNavEnv(FlatNavEnv):
             "world": world,
             "arrive_distance": arrive_distance,
             "layout": layout,
+            "min_speed": min_speed,
             "render_mode": render_mode,
         }

@@ -69,7 +69,20 @@ class DdpgMaplessConfig(PaperConfig):
         "code; quick uses 0.005 (SB3's default) with the shorter run, a stated deviation",
         budget=True,
     )
-    batch_size: int = param(64, "minibatch size", "code")
+    batch_size: int = param(
+        64,
+        "minibatch size",
+        "code; quick samples 256 every 4th env step (train_freq), the same transitions per env "
+        "step as the code's 64 every step, a stated deviation",
+        budget=True,
+    )
+    train_freq: int = param(
+        1,
+        "env steps per gradient step",
+        "code: one update per env step; quick updates every 4th step on 4x the batch, a stated "
+        "deviation (the learner, not the simulator, sets the pace on this CPU)",
+        budget=True,
+    )
     buffer_size: int = param(100_000, "replay buffer capacity", "code")
     learning_starts: int = param(
         1000, "random-policy steps before learning", "unstated; our choice (SB3 default 100)"
@@ -101,6 +114,24 @@ class DdpgMaplessConfig(PaperConfig):
         "floor on the linear command in the extra 'authors' test mode' evaluation (m/s)",
         "code: ddpg_stage_1.py testing mode raises a[0] below 0.1 to 0.1; the env halves it",
     )
+    speed_floor: str = param(
+        "test",
+        "where test_min_speed applies: 'test', only in the extra authors'-test-mode evaluation; "
+        "'always', the robot's speed range in training and in every evaluation",
+        "code: the floor is in the testing branch only; quick uses it always, a stated deviation "
+        "(without it the greedy agents stop in front of obstacles, section 7)",
+        budget=True,
+        choices=("test", "always"),
+    )
+    stage_b_world: str = param(
+        "b",
+        "stage (b)'s world: 'b', four cubes at the corners; 'b_random', four obstacles of the "
+        "unseen worlds' shapes at random positions, redrawn every episode",
+        "Fig. 2(b); quick trains in b_random, a stated deviation (corner cubes never teach an "
+        "obstacle in the middle of the arena)",
+        budget=True,
+        choices=("b", "b_random"),
+    )
     eval_targets: int = param(
         100, "targets per seed and evaluation world", "issue: at least 100 per seed", budget=True
     )
@@ -124,15 +155,22 @@ class DdpgMaplessConfig(PaperConfig):
             "eval_targets": 5,
             "fig5_targets": 2,
             "rrt_time_limit": 0.2,
+            "batch_size": 32,
+            "train_freq": 2,
+            "stage_b_world": "b_random",
         },
         "quick": {
             "seeds": (0, 1),
-            "steps_stage_a": 10_000,
-            "steps_stage_b": 40_000,
+            "steps_stage_a": 20_000,
+            "steps_stage_b": 140_000,
             "net_arch": (64, 64),
             "learning_rate": 1e-3,
             "tau": 0.005,
             "noise_sigma_start": 0.5,
+            "batch_size": 256,
+            "train_freq": 4,
+            "speed_floor": "always",
+            "stage_b_world": "b_random",
         },
         "paper": {},
     }
@@ -146,8 +184,13 @@ class DdpgMaplessConfig(PaperConfig):
             raise ParameterError("noise_sigma_end", "must be in (0, noise_sigma_start]")
         if not 0.0 < self.gamma < 1.0:
             raise ParameterError("gamma", "must be in (0, 1)")
-        if not 0.0 <= self.test_min_speed <= 0.5:
-            raise ParameterError("test_min_speed", "must be in [0, 0.5] m/s (the speed limit)")
+        if not 0.0 <= self.test_min_speed < 0.5:
+            raise ParameterError("test_min_speed", "must be in [0, 0.5) m/s (the speed limit)")
+
+    @property
+    def robot_min_speed(self) -> float:
+        """The robot's smallest forward speed in training and evaluation (m/s)."""
+        return self.test_min_speed if self.speed_floor == "always" else 0.0
 
 
 # -- training -----------------------------------------------------------------------------------
@@ -164,6 +207,8 @@ def run_specs(config: DdpgMaplessConfig, root: Path) -> list[Any]:
         "gamma": config.gamma,
         "tau": config.tau,
         "batch_size": config.batch_size,
+        "train_freq": config.train_freq,
+        "min_speed": config.robot_min_speed,
         "buffer_size": config.buffer_size,
         "learning_starts": config.learning_starts,
         "noise_sigma_start": config.noise_sigma_start,
@@ -173,9 +218,10 @@ def run_specs(config: DdpgMaplessConfig, root: Path) -> list[Any]:
         "total_steps": total,
         "device": config.device,
     }
+    b = config.stage_b_world
     stages = {
-        "curriculum": [["a", config.steps_stage_a], ["b", config.steps_stage_b]],
-        "scratch": [["b", total]],
+        "curriculum": [["a", config.steps_stage_a], [b, config.steps_stage_b]],
+        "scratch": [[b, total]],
     }
     return [
         RunSpec(variant, seed, {**common, "stages": stages[variant]}, root, f"{__name__}:train")
@@ -235,7 +281,8 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
 
     model = None
     for stage, (world, steps) in enumerate(p["stages"]):
-        env = gym.make("roughnav/MaplessNav-v0", world=world, arrive_distance=p["arrive_distance"])
+        env = gym.make("roughnav/MaplessNav-v0", world=world, arrive_distance=p["arrive_distance"],
+                       min_speed=p["min_speed"])  # fmt: skip
         if model is None:
             model = DDPG(
                 "MlpPolicy",
@@ -244,10 +291,14 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
                 buffer_size=p["buffer_size"],
                 learning_starts=p["learning_starts"],
                 batch_size=p["batch_size"],
+                train_freq=p["train_freq"],
                 tau=p["tau"],
                 gamma=p["gamma"],
                 action_noise=noise,
-                policy_kwargs={"net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]}},
+                policy_kwargs={
+                    "net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]},
+                    "optimizer_kwargs": {"fused": True},  # one kernel per step: ~10 % faster
+                },
                 seed=spec.seed,
                 device=resolve_device(p["device"]),
             )
@@ -297,11 +348,16 @@ def load_model(path: Path) -> Any:
     return DDPG.load(path, device="cpu")
 
 
-def make_eval_env(world: str, arrive_distance: float, layout: Any = None) -> Any:
-    """The evaluation env: no time limit (targets time out one by one instead)."""
+def make_eval_env(
+    world: str, arrive_distance: float, layout: Any = None, robot_min_speed: float = 0.0
+) -> Any:
+    """The evaluation env: no time limit (targets time out one by one instead);
+    ``robot_min_speed`` is the robot's speed floor (the agent's training one)."""
     from roughnav.envs.mapless import MaplessNavEnv
 
-    return MaplessNavEnv(world=world, arrive_distance=arrive_distance, layout=layout)
+    return MaplessNavEnv(
+        world=world, arrive_distance=arrive_distance, layout=layout, min_speed=robot_min_speed
+    )
 
 
 def drive_targets(
@@ -385,9 +441,10 @@ def policy_of(model: Any) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def floored_policy(
-    policy: Callable[[np.ndarray], np.ndarray], min_speed: float
+    policy: Callable[[np.ndarray], np.ndarray], min_speed: float, robot_min_speed: float = 0.0
 ) -> Callable[[np.ndarray], np.ndarray]:
-    """``policy`` with its linear command raised to at least ``min_speed`` (m/s).
+    """``policy`` with its linear command raised to at least ``min_speed`` (m/s) on a robot
+    whose action maps onto v in [``robot_min_speed``, 0.5] m/s.
 
     The authors' testing mode (ddpg_stage_1.py) does this with 0.05 m/s so that the robot
     never stands still; the angular command is left as it is.
@@ -396,7 +453,8 @@ def floored_policy(
 
     from roughnav.envs.mapless import V_MAX
 
-    a_min = 2.0 * min_speed / V_MAX - 1.0  # v = V_MAX (a0 + 1) / 2
+    lo = robot_min_speed  # v = lo + (V_MAX - lo) (a0 + 1) / 2
+    a_min = 2.0 * (min_speed - lo) / (V_MAX - lo) - 1.0
 
     def act(obs: np.ndarray) -> np.ndarray:
         action = np.array(policy(obs), dtype=np.float32, copy=True)
@@ -427,20 +485,23 @@ def drive(
     arrive_distance: float = 0.5,
     max_steps_per_target: int = 250,
     min_speed: float = 0.0,
+    robot_min_speed: float = 0.0,
 ) -> pd.DataFrame:
     """The :func:`drive_targets` table of an agent (a saved agent's path, or the model loaded)
     on ``world`` over ``n_targets`` fresh targets (``seed``); ``min_speed`` > 0 drives it in
-    the authors' test mode (:func:`floored_policy`)."""
+    the authors' test mode (:func:`floored_policy`); ``robot_min_speed`` is the robot's own
+    speed floor (give the one the agent was trained with)."""
     import os
 
-    env = make_eval_env(world, arrive_distance)
+    env = make_eval_env(world, arrive_distance, robot_min_speed=robot_min_speed)
     try:
         saved = isinstance(model, str | os.PathLike)
         policy = policy_of(load_model(model) if saved else model)
-        if min_speed > 0.0:
-            policy = floored_policy(policy, min_speed)
+        if min_speed > robot_min_speed:
+            policy = floored_policy(policy, min_speed, robot_min_speed)
         table = drive_targets(policy, env, n_targets, seed, max_steps_per_target)
         table.attrs["min_speed"] = min_speed
+        table.attrs["robot_min_speed"] = robot_min_speed
         return table
     finally:
         env.close()
@@ -454,18 +515,23 @@ def evaluate(
     arrive_distance: float = 0.5,
     max_steps_per_target: int = 250,
     min_speed: float = 0.0,
+    robot_min_speed: float = 0.0,
 ) -> dict[str, float]:
     """Metrics of a saved agent on ``world`` over ``n_targets`` fresh targets (``seed``);
-    ``min_speed`` > 0 evaluates it in the authors' test mode (:func:`floored_policy`)."""
-    return target_metrics(
-        drive(model_path, world, n_targets, seed, arrive_distance, max_steps_per_target, min_speed)
-    )
+    ``min_speed`` and ``robot_min_speed`` as in :func:`drive`."""
+    table = drive(
+        model_path, world, n_targets, seed, arrive_distance, max_steps_per_target, min_speed,
+        robot_min_speed,
+    )  # fmt: skip
+    return target_metrics(table)
 
 
 def evaluate_cli(
     profile: str, env: str, episodes: int, seed: int, agent: str | None = None
 ) -> dict[str, Any]:
-    """``roughnav evaluate ddpg_mapless``: every saved seed of ``agent`` (default curriculum)."""
+    """``roughnav evaluate ddpg_mapless``: every saved seed of ``agent`` (default curriculum),
+    each on the robot it was trained with (its speed floor, from its train.json)."""
+    from roughnav.evaluation import trained_params
     from roughnav.paths import RESULTS_DIR
 
     variant = agent or "curriculum"
@@ -478,7 +544,11 @@ def evaluate_cli(
     models = sorted(folder.glob("seed*/model.zip"))
     if not models:
         raise ParameterError("profile", f"no saved agents in {folder}; run the notebook first")
-    per_seed = {m.parent.name: evaluate(m, env, episodes, seed) for m in models}
+    per_seed = {
+        m.parent.name: evaluate(m, env, episodes, seed,
+                                robot_min_speed=trained_params(m).get("min_speed", 0.0))
+        for m in models
+    }  # fmt: skip
     return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
             "targets_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
 
@@ -508,6 +578,7 @@ def drive_runs(
                 10_000 + spec.seed,
                 config.eval_arrive_distance,
                 min_speed=min_speed,
+                robot_min_speed=config.robot_min_speed,
             )
     return driven
 
@@ -579,7 +650,8 @@ def stall_analysis(
                 raise ValueError(f"the table of {key} was driven with a speed floor")
         else:
             table = drive(model, world, config.eval_targets, 10_000 + spec.seed,
-                          config.eval_arrive_distance)  # fmt: skip
+                          config.eval_arrive_distance,
+                          robot_min_speed=config.robot_min_speed)  # fmt: skip
         outs = table["outcome"].to_numpy()
         timeouts = np.flatnonzero(outs == "timeout")
         moved = []
@@ -619,7 +691,8 @@ def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) ->
     from roughnav.agents.planners import PurePursuit, plan_and_follow_sequence
     from roughnav.envs.mapless import COLLISION_RANGE, OMEGA_MAX, V_MAX
 
-    env = make_eval_env("unseen1", config.eval_arrive_distance)
+    env = make_eval_env("unseen1", config.eval_arrive_distance,
+                        robot_min_speed=config.robot_min_speed)  # fmt: skip
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     s = env.robot.state()
@@ -722,9 +795,11 @@ def fig6_probe(config: DdpgMaplessConfig, model_path: Path, steps: int = 80) -> 
     from roughnav.envs.mapless import OMEGA_MAX, V_MAX
 
     policy = policy_of(load_model(model_path))
+    v_low = config.robot_min_speed
     rows = []
     for name, layout in probe_layouts().items():
-        env = make_eval_env("a", config.eval_arrive_distance, layout=layout)
+        env = make_eval_env("a", config.eval_arrive_distance, layout=layout,
+                            robot_min_speed=config.robot_min_speed)  # fmt: skip
         env.reset(seed=0)
         env.robot.reset(-1.5, 0.0, 0.0)
         obs = env.set_goal((1.5, 0.0))
@@ -738,7 +813,7 @@ def fig6_probe(config: DdpgMaplessConfig, model_path: Path, steps: int = 80) -> 
                     "t_s": (t + 1) * env.world.control_dt,
                     "a_v": float(action[0]),
                     "a_omega": float(action[1]),
-                    "v": 0.5 * (float(action[0]) + 1.0) * V_MAX,
+                    "v": v_low + 0.5 * (float(action[0]) + 1.0) * (V_MAX - v_low),
                     "omega": float(action[1]) * OMEGA_MAX,
                     "x": s.x,
                     "y": s.y,
@@ -768,11 +843,14 @@ def reaction_times(probe: pd.DataFrame, threshold: float = 0.1) -> dict[str, flo
     return out
 
 
-def episode_frames(model_path: Path, world: str, seed: int, steps: int) -> list[np.ndarray]:
-    """Top-down frames of one episode of the agent (for a GIF)."""
+def episode_frames(
+    model_path: Path, world: str, seed: int, steps: int, robot_min_speed: float = 0.0
+) -> list[np.ndarray]:
+    """Top-down frames of one episode of the agent (for a GIF), on a robot with the speed
+    floor ``robot_min_speed``."""
     from roughnav.envs.mapless import MaplessNavEnv
 
-    env = MaplessNavEnv(world=world, render_mode="rgb_array")
+    env = MaplessNavEnv(world=world, min_speed=robot_min_speed, render_mode="rgb_array")
     policy = policy_of(load_model(model_path))
     obs, _ = env.reset(seed=seed)
     frames = []
@@ -804,9 +882,9 @@ def sweep_rows(per_seed: pd.DataFrame) -> list[dict[str, Any]]:
     ]
 
 
-def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
-    """Per variant, world and stage-(b) budget of the ``budget`` sweep: every rate as the IQM
-    over seeds with its 95 % CI's ends (``<metric>_low``, ``<metric>_high``) — the sweep's own
+def sweep_table(merged: pd.DataFrame, keys: tuple[str, ...]) -> pd.DataFrame:
+    """Per variant, world and value of the sweep's grid ``keys``: every rate as the IQM over
+    seeds with its 95 % CI's ends (``<metric>_low``, ``<metric>_high``) — the sweep's own
     aggregation (:func:`roughnav.sweep.aggregate`), one row per point and world."""
     import pandas as pd
 
@@ -815,16 +893,61 @@ def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
     rates = ("success", "collision", "timeout")
     aggregated = aggregate(merged[merged["metric"].isin(rates)])
     rows = []
-    for (variant, world, steps_b), g in aggregated.groupby(
-        ["variant", "world", "steps_stage_b"], sort=True
-    ):
-        row: dict[str, Any] = {"variant": variant, "world": world, "steps_stage_b": steps_b}
+    for values, g in aggregated.groupby(["variant", "world", *keys], sort=True):
+        row: dict[str, Any] = dict(zip(["variant", "world", *keys], values, strict=True))
         for r in g.to_dict("records"):
             m = r["metric"]
             row.update({m: r["iqm"], f"{m}_low": r["ci_low"], f"{m}_high": r["ci_high"]})
         row["seeds"] = int(g["n_seeds"].max())
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
+    """:func:`sweep_table` of the ``budget`` sweep (grid: ``steps_stage_b``)."""
+    return sweep_table(merged, ("steps_stage_b",))
+
+
+DEVIATION_KEYS = ("speed_floor", "stage_b_world")
+"""The grid of the ``deviations`` sweep: deviations 8 and 9 of the notebook."""
+
+
+def deviations_table(merged: pd.DataFrame) -> pd.DataFrame:
+    """:func:`sweep_table` of the ``deviations`` sweep (grid: speed floor x stage-(b) world)."""
+    return sweep_table(merged, DEVIATION_KEYS)
+
+
+def plot_deviations(table: pd.DataFrame, paper: dict[str, float] | None = None) -> Any:
+    """Success rate per evaluation world for each point of the ``deviations`` sweep, one panel
+    per variant (IQM over seeds, 95 % CI bars); ``paper`` maps a world to the paper's success
+    rate, drawn as a short dashed line over that world's bars."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    points = sorted({tuple(r) for r in table[list(DEVIATION_KEYS)].to_numpy()})
+    worlds = [w for w in EVAL_WORLDS if w in set(table["world"])]
+    variants = [v for v in VARIANTS if v in set(table["variant"])]
+    fig, axes = plt.subplots(1, len(variants), figsize=(6.0 * len(variants), 3.8), sharey=True)
+    width = 0.8 / len(points)
+    for ax, variant in zip(list(np.atleast_1d(axes)), variants, strict=True):
+        part = table[table["variant"] == variant]
+        for k, point in enumerate(points):
+            rows = part[(part["speed_floor"] == point[0]) & (part["stage_b_world"] == point[1])]
+            rows = rows.set_index("world").reindex(worlds)
+            x = np.arange(len(worlds)) + (k - (len(points) - 1) / 2) * width
+            ax.bar(x, rows["success"], width, label=f"floor {point[0]}, (b) {point[1]}",
+                   yerr=[rows["success"] - rows["success_low"],
+                         rows["success_high"] - rows["success"]], capsize=2)  # fmt: skip
+        for j, world in enumerate(worlds):
+            if paper and world in paper:
+                ax.hlines(paper[world], j - 0.45, j + 0.45, color="0.3", ls="--", lw=1)
+        ax.set_xticks(np.arange(len(worlds)), worlds)
+        ax.set(title=variant, ylim=(0, 1.05), xlabel="evaluation world")
+    np.atleast_1d(axes)[0].set_ylabel("targets reached (IQM, 95 % CI)")
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle("Deviations sweep: speed floor x stage (b) world (dashed: the paper)")
+    fig.tight_layout()
+    return fig
 
 
 def paper_success() -> dict[str, float]:
@@ -872,10 +995,15 @@ def sweep_figures(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path)
 
     from roughnav.plotting import save_figure, use_style
 
-    if "steps_stage_b" not in merged.columns or "variant" not in merged.columns:
+    if "variant" not in merged.columns:
         return []
     use_style()
-    fig = plot_budget_sweep(budget_table(merged), paper_success())
-    path = save_figure(fig, out_dir, "budget_sweep")
+    if "steps_stage_b" in merged.columns:
+        fig, name = plot_budget_sweep(budget_table(merged), paper_success()), "budget_sweep"
+    elif set(DEVIATION_KEYS) <= set(merged.columns):
+        fig, name = plot_deviations(deviations_table(merged), paper_success()), "deviations_sweep"
+    else:
+        return []
+    path = save_figure(fig, out_dir, name)
     plt.close(fig)
     return [path]

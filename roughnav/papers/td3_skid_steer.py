@@ -485,6 +485,7 @@ def evaluate_cli(
 ) -> dict[str, Any]:
     """``roughnav evaluate td3_skid_steer``: every saved seed of ``agent`` (default husky_B,
     the model the paper tests everywhere) in environment ``env``."""
+    from roughnav.evaluation import trained_params
     from roughnav.paths import RESULTS_DIR
 
     variant = agent or "husky_B"
@@ -500,24 +501,11 @@ def evaluate_cli(
     robot = variant.split("_")[0]
     per_seed = {}
     for m in models:  # at the physics rate and goal spread the agent was trained with
-        trained = _trained_params(m)
+        trained = trained_params(m)
         per_seed[m.parent.name] = evaluate(m, env, episodes, seed, robot, trained["physics_hz"],
                                            tuple(trained["goal_sigma"]))  # fmt: skip
     return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
             "episodes_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
-
-
-def _trained_params(model_path: Path) -> dict[str, Any]:
-    """The training parameters recorded beside a saved model (its run's train.json)."""
-    import json
-
-    from roughnav.experiment import TRAIN_RECORD
-
-    record = model_path.parent / TRAIN_RECORD
-    if not record.exists():
-        raise ParameterError("profile", f"{model_path} has no {TRAIN_RECORD} beside it; "
-                             "run the notebook to train and record it")  # fmt: skip
-    return json.loads(record.read_text())["params"]
 
 
 def _evaluate_task(task: tuple[Any, ...]) -> dict[str, Any]:
