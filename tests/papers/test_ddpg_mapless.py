@@ -89,7 +89,7 @@ def test_collision_is_min_range_below_c_o():
 
 
 def test_registered_id_and_worlds():
-    for world in ("a", "b", "unseen1", "unseen2", "moving"):
+    for world in ("a", "b", "b_random", "unseen1", "unseen2", "moving"):
         env = gym.make("roughnav/MaplessNav-v0", world=world)
         env.reset(seed=0)
         assert env.spec.max_episode_steps == 250
@@ -338,3 +338,129 @@ def test_fig5_table_compares_detours_from_each_robots_own_start():
     assert table.loc[0, "rrt_detour"] == pytest.approx(1.1)  # 2.2 m over 2.5 - 0.5
     assert table.loc[0, "ratio_ddpg_over_rrt"] == pytest.approx(1.5 / 1.1)
     assert math.isnan(table.loc[1, "ratio_ddpg_over_rrt"])
+
+
+def test_speed_floor_maps_the_action_onto_floor_to_v_max():
+    env = MaplessNavEnv(world="a", min_speed=0.05)
+    env.reset(seed=0)
+    env.robot.reset(0.0, 0.0, 0.0)
+    env.step(np.array([-1.0, 0.0]))  # the slowest command is the floor, not a stop
+    s = env.robot.state()
+    assert s.v == pytest.approx(0.05) and s.x == pytest.approx(0.005, abs=1e-6)  # 0.1 s
+    env.step(np.array([0.0, 0.0]))  # v = 0.05 + 0.45 (0 + 1) / 2
+    assert env.robot.state().v == pytest.approx(0.275)
+    env.step(np.array([1.0, -1.0]))
+    s = env.robot.state()
+    assert s.v == pytest.approx(0.5) and s.omega == pytest.approx(-0.5)
+    env.close()
+    for bad in (-0.1, 0.5):
+        with pytest.raises(ValueError, match="min_speed must be in"):
+            MaplessNavEnv(world="a", min_speed=bad)
+
+
+def test_b_random_redraws_four_obstacles_every_episode_and_never_an_unseen_layout():
+    env = MaplessNavEnv(world="b_random")
+    layouts = []
+    for seed in (0, 1, 2):
+        env.reset(seed=seed)
+        layouts.append(env.arena.layout)
+        assert len(env.arena.layout.obstacles) == 4
+    env.reset(seed=0)
+    assert env.arena.layout == layouts[0]  # the episode seed draws the layout
+    assert layouts[0] != layouts[1] != layouts[2]
+    unseen = MaplessNavEnv(world="unseen1")
+    unseen.reset(seed=0)
+    assert unseen.arena.layout not in layouts
+    env.close()
+    unseen.close()
+
+
+def test_profiles_place_the_floor_and_the_stage_b_world():
+    quick = dm.DdpgMaplessConfig.for_profile("quick")
+    paper = dm.DdpgMaplessConfig.for_profile("paper")
+    assert (quick.speed_floor, quick.robot_min_speed, quick.stage_b_world) == (
+        "always", quick.test_min_speed, "b_random")  # fmt: skip
+    assert (paper.speed_floor, paper.robot_min_speed, paper.stage_b_world) == ("test", 0.0, "b")
+    assert (paper.batch_size, paper.train_freq) == (64, 1)  # the authors' code
+    assert quick.batch_size / quick.train_freq == paper.batch_size  # same samples per env step
+    specs = dm.run_specs(quick, Path("/tmp/x"))
+    for spec in specs:
+        assert spec.params["min_speed"] == 0.05 and spec.params["train_freq"] == 4
+        assert spec.params["stages"][-1][0] == "b_random"
+    assert [w for w, _ in next(s for s in specs if s.variant == "curriculum").params["stages"]] == [
+        "a", "b_random"]  # fmt: skip
+    for field, bad in (("speed_floor", "never"), ("stage_b_world", "c")):
+        with pytest.raises(Exception, match=rf"^{field}: .*not allowed"):
+            dm.DdpgMaplessConfig.for_profile("quick", overrides={field: bad})
+
+
+def test_floored_agent_trains_and_drives_on_its_own_robot(tmp_path, monkeypatch):
+    config = dm.DdpgMaplessConfig.for_profile("smoke", overrides={"speed_floor": "always"})
+    spec = next(s for s in dm.run_specs(config, tmp_path) if s.variant == "scratch")
+    made, real_make = [], gym.make
+    monkeypatch.setattr(gym, "make", lambda *a, **k: made.append(k) or real_make(*a, **k))
+    dm.train(spec, tmp_path, lambda n: None)
+    assert [(k["world"], k["min_speed"]) for k in made] == [("b_random", 0.05)]
+    model = dm.load_model(tmp_path / "model.zip")
+    assert model.train_freq.frequency == config.train_freq == 2
+    assert model.batch_size == config.batch_size == 32
+    table = dm.drive(model, "unseen1", 3, seed=4, robot_min_speed=0.05)
+    assert table.attrs["robot_min_speed"] == 0.05
+    steps = table["steps"].sum()
+    # the robot never goes slower than the floor: every step drives at least 5 mm
+    assert table["path_m"].sum() >= 0.005 * steps - 1e-6
+
+
+def test_test_floor_on_a_floored_robot_maps_through_the_robot_range():
+    # robot range [0.05, 0.5]: a test floor of 0.1 m/s is a0 >= 2 (0.1 - 0.05) / 0.45 - 1
+    floored = dm.floored_policy(lambda obs: np.array([-1.0, 0.2], dtype=np.float32), 0.1, 0.05)
+    a = floored(np.zeros(14, dtype=np.float32))
+    assert 0.05 + 0.45 * (a[0] + 1.0) / 2 == pytest.approx(0.1)
+    assert a[1] == pytest.approx(0.2)
+
+
+def test_evaluate_cli_drives_each_agent_on_the_robot_in_its_train_json(tmp_path, monkeypatch):
+    import json
+
+    import roughnav.paths
+
+    folder = tmp_path / "ddpg_mapless" / "quick" / "agents" / "curriculum"
+    for seed, floor in ((0, 0.05), (1, None)):
+        run = folder / f"seed{seed}"
+        run.mkdir(parents=True)
+        (run / "model.zip").write_bytes(b"")
+        params = {} if floor is None else {"min_speed": floor}  # older records: no floor
+        (run / "train.json").write_text(json.dumps({"params": params}))
+    seen = {}
+    monkeypatch.setattr(roughnav.paths, "RESULTS_DIR", tmp_path)
+    monkeypatch.setattr(
+        dm, "evaluate", lambda m, *a, robot_min_speed: seen.setdefault(m.parent.name,
+                                                                      robot_min_speed))  # fmt: skip
+    out = dm.evaluate_cli("quick", "unseen1", 3, 7)
+    assert seen == {"seed0": 0.05, "seed1": 0.0} and set(out["per_seed"]) == {"seed0", "seed1"}
+    (folder / "seed1" / "train.json").unlink()
+    with pytest.raises(Exception, match=r"has no train\.json"):
+        dm.evaluate_cli("quick", "unseen1", 3, 7)
+
+
+def test_deviations_table_and_figure_from_a_merged_sweep(tmp_path):
+    rows = []
+    for floor, world, base in (("test", "b", 0.2), ("test", "b_random", 0.4),
+                               ("always", "b", 0.5), ("always", "b_random", 0.9)):  # fmt: skip
+        for seed, bump in ((0, -0.05), (1, 0.05)):
+            for w in ("b", "unseen1"):
+                for metric, value in (("success", base + bump), ("collision", 1 - base - bump),
+                                      ("timeout", 0.0)):  # fmt: skip
+                    rows.append({"metric": metric, "value": value, "variant": "curriculum",
+                                 "seed": seed, "world": w, "speed_floor": floor,
+                                 "stage_b_world": world})  # fmt: skip
+    merged = pd.DataFrame(rows)
+    table = dm.deviations_table(merged)
+    assert len(table) == 8  # 4 points x 2 worlds
+    best = table[(table["speed_floor"] == "always") & (table["stage_b_world"] == "b_random")]
+    assert best["success"].to_numpy() == pytest.approx([0.9, 0.9])  # IQM of two = their mean
+    assert (best["success_low"] <= 0.9).all() and (best["success_high"] >= 0.9).all()
+    fig = dm.plot_deviations(table, {"unseen1": 1.0})
+    assert len(fig.axes) == 1 and len(fig.axes[0].patches) == 8  # 4 points x 2 worlds
+    paths = dm.sweep_figures(merged, merged, tmp_path)
+    assert [p.stem for p in paths] == ["deviations_sweep"] and paths[0].exists()
