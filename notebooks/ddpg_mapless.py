@@ -101,11 +101,14 @@ config.table()
 #    obstacles and stay there (section 7 measures this when the floor is off); with it only
 #    at test time they drive into them instead (section 7's test-mode table).
 # 9. **Stage (b)'s world** (`stage_b_world`, `quick`: b_random). The paper fine-tunes among
-#    four cubes at the corners. `quick` fine-tunes among four obstacles of the unseen
-#    worlds' shapes and sizes placed at random, redrawn every episode: corner cubes never put
-#    an obstacle between the robot and a target in the middle of the arena. The unseen
-#    worlds stay unseen as layouts — each is one fixed layout drawn from its own seed — but
-#    no longer as kinds of obstacle. World (b) is still evaluated in section 3.
+#    four cubes at the corners. `quick` fine-tunes among five obstacles of the unseen
+#    worlds' shapes and sizes (as many as unseen env 1 has) placed at random at least 0.4 m
+#    apart, redrawn every episode: corner cubes never put an obstacle between the robot and a
+#    target in the middle of the arena. The unseen worlds stay unseen as layouts — each is
+#    one fixed layout drawn from its own seed — but no longer as a kind of world: unseen
+#    env 1 could have been one of the training draws. This makes section 3 a test of
+#    generalising to new layouts, a weaker claim than the paper's. World (b) is still
+#    evaluated in section 3.
 #
 # What each of deviations 8 and 9 contributes is measured by the sweep `deviations`
 # (section 7).

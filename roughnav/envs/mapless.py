@@ -6,8 +6,8 @@ rad/s, Sec. III-A), ten range findings over the front 180 degrees normalised by 
 target in polar coordinates and the previous action (the 14-D state of Tai et al.), the reward
 of Sec. III-C, and targets that respawn on arrival. ``world`` picks the arena: the curriculum's
 ``a`` (no obstacles) and ``b`` (four corner cubes), the evaluation worlds ``unseen1``,
-``unseen2`` and ``moving`` (Figs. 2, 4, 6), and ``b_random``: stage (b)'s four obstacles placed
-at random and redrawn every episode (a training world of ours, not the paper's).
+``unseen2`` and ``moving`` (Figs. 2, 4, 6), and ``b_random``: a stage (b) of random layouts of
+five mixed obstacles, redrawn every episode (a training world of ours, not the paper's).
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 from roughnav.envs.base import GoalTask, PhysicsSpec
 from roughnav.envs.flat import FlatNavEnv
@@ -36,6 +38,8 @@ ARRIVE_DISTANCE = 0.2
 EPISODE_STEPS = 250
 """Steps per episode (authors' code, ddpg_stage_1.py line 72: ``one_round_step >= 250``)."""
 WORLDS = ("a", "b", "b_random", "unseen1", "unseen2", "moving")
+LAYOUT_TRIES = 20
+"""Draws of a random layout before giving up (each draw places every obstacle 500 times)."""
 
 
 @dataclass(frozen=True)
@@ -87,15 +91,15 @@ UNSEEN2 = ArenaSpec(
 B_RANDOM = ArenaSpec(
     size_x=ARENA_SIZE,
     size_y=ARENA_SIZE,
-    n_obstacles=4,
+    n_obstacles=5,
     shapes=("box", "cylinder", "sphere"),
     size_range=(0.3, 0.5),
     height=0.4,
-    min_clearance=0.5,
+    min_clearance=0.4,
 )
-"""``b_random``: four obstacles of the unseen worlds' shapes and sizes at random positions,
-redrawn at every reset; never one of the fixed unseen layouts (those are drawn from their own
-seeds, :data:`UNSEEN_LAYOUT_SEEDS`)."""
+"""``b_random``: five obstacles of the unseen worlds' shapes and sizes (as many as unseen env 1
+has) at random positions, at least 0.4 m apart, redrawn at every reset; never one of the fixed
+unseen layouts (those are drawn from their own seeds, :data:`UNSEEN_LAYOUT_SEEDS`)."""
 
 UNSEEN_LAYOUT_SEEDS = {"unseen1": 101, "unseen2": 202}
 """Each unseen env is one fixed world, as in the paper; these seeds draw them."""
@@ -184,3 +188,13 @@ class MaplessNavEnv(FlatNavEnv):
             "min_speed": min_speed,
             "render_mode": render_mode,
         }
+
+    def _make_layout(self, rng: np.random.Generator) -> Layout:
+        """A random world's layout, drawn again from the same generator (so still seeded) in
+        the rare draw whose obstacles do not fit."""
+        for _ in range(LAYOUT_TRIES - 1):
+            try:
+                return super()._make_layout(rng)
+            except RuntimeError:
+                continue
+        return super()._make_layout(rng)

@@ -125,7 +125,7 @@ class DdpgMaplessConfig(PaperConfig):
     )
     stage_b_world: str = param(
         "b",
-        "stage (b)'s world: 'b', four cubes at the corners; 'b_random', four obstacles of the "
+        "stage (b)'s world: 'b', four cubes at the corners; 'b_random', five obstacles of the "
         "unseen worlds' shapes at random positions, redrawn every episode",
         "Fig. 2(b); quick trains in b_random, a stated deviation (corner cubes never teach an "
         "obstacle in the middle of the arena)",
@@ -235,10 +235,10 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
     import gymnasium as gym
     import numpy as np
     import pandas as pd
-    from stable_baselines3 import DDPG
     from stable_baselines3.common.callbacks import BaseCallback
 
     import roughnav  # noqa: F401  (registers the envs)
+    from roughnav.agents.ddpg import LeanDDPG
     from roughnav.agents.noise import DecayingGaussianNoise
     from roughnav.devices import resolve_device
 
@@ -284,7 +284,7 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
         env = gym.make("roughnav/MaplessNav-v0", world=world, arrive_distance=p["arrive_distance"],
                        min_speed=p["min_speed"])  # fmt: skip
         if model is None:
-            model = DDPG(
+            model = LeanDDPG(  # SB3's DDPG, number for number; only faster
                 "MlpPolicy",
                 env,
                 learning_rate=p["learning_rate"],

@@ -358,13 +358,13 @@ def test_speed_floor_maps_the_action_onto_floor_to_v_max():
             MaplessNavEnv(world="a", min_speed=bad)
 
 
-def test_b_random_redraws_four_obstacles_every_episode_and_never_an_unseen_layout():
+def test_b_random_redraws_five_obstacles_every_episode_and_never_an_unseen_layout():
     env = MaplessNavEnv(world="b_random")
     layouts = []
     for seed in (0, 1, 2):
         env.reset(seed=seed)
         layouts.append(env.arena.layout)
-        assert len(env.arena.layout.obstacles) == 4
+        assert len(env.arena.layout.obstacles) == 5
     env.reset(seed=0)
     assert env.arena.layout == layouts[0]  # the episode seed draws the layout
     assert layouts[0] != layouts[1] != layouts[2]
@@ -464,3 +464,29 @@ def test_deviations_table_and_figure_from_a_merged_sweep(tmp_path):
     assert len(fig.axes) == 1 and len(fig.axes[0].patches) == 8  # 4 points x 2 worlds
     paths = dm.sweep_figures(merged, merged, tmp_path)
     assert [p.stem for p in paths] == ["deviations_sweep"] and paths[0].exists()
+
+
+def test_a_random_layout_that_does_not_fit_is_drawn_again_from_the_same_generator(monkeypatch):
+    from roughnav.envs import mapless
+    from roughnav.envs.flat import FlatNavEnv
+
+    real, calls = FlatNavEnv._make_layout, []
+
+    def flaky(self, rng):
+        calls.append(rng)
+        if len(calls) <= 2:
+            rng.random()  # a failed draw still consumes the generator
+            raise RuntimeError("could not place static obstacle")
+        return real(self, rng)
+
+    monkeypatch.setattr(FlatNavEnv, "_make_layout", flaky)
+    env = MaplessNavEnv(world="b_random")
+    env.reset(seed=3)
+    assert len(calls) == 3 and len({id(r) for r in calls}) == 1
+    assert len(env.arena.layout.obstacles) == 5
+    env.close()
+    monkeypatch.setattr(FlatNavEnv, "_make_layout", lambda self, rng: (_ for _ in ()).throw(
+        RuntimeError("could not place")))  # fmt: skip
+    with pytest.raises(RuntimeError, match="could not place"):
+        MaplessNavEnv(world="b_random").reset(seed=0)
+    assert mapless.LAYOUT_TRIES == 20
