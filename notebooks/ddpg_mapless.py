@@ -86,7 +86,8 @@ config.table()
 #    SB3's defaults Adam 1e-3 and τ = 0.005 with exploration std 0.5, and takes a gradient
 #    step on 256 transitions every 4th env step (`train_freq`, `batch_size`): as many sampled
 #    transitions per env step as the authors' code, a quarter of the updates, so the CPU
-#    can afford more env steps. Adam is PyTorch's fused kernel (the same update, faster).
+#    can afford more env steps. At every profile Adam runs as PyTorch's fused kernel: the
+#    same algorithm, faster on a CPU, though not bit for bit the default implementation.
 #    The reward, observation and action are the same.
 # 6. **Worlds.** The paper shows its unseen worlds only in pictures: ours are drawn once from
 #    fixed seeds (5 mixed obstacles in unseen 1; 8 with narrower gaps in unseen 2). The
@@ -97,9 +98,10 @@ config.table()
 # 8. **Speed floor** (`speed_floor`, `quick`: always). The authors' test loop never lets the
 #    linear command fall below 0.05 m/s (`test_min_speed`); their training loop has no floor.
 #    `quick` gives the robot that floor in training and in every evaluation, so the agent is
-#    trained on the robot it is tested on. Without it, greedy agents stop in front of
-#    obstacles and stay there (section 7 measures this when the floor is off); with it only
-#    at test time they drive into them instead (section 7's test-mode table).
+#    trained on the robot it is tested on, and tested as the authors tested. The reason:
+#    earlier quick agents trained without the floor timed out standing in front of obstacles,
+#    and collided when floored only at test time. Section 7 and the `deviations` sweep
+#    measure both at this profile.
 # 9. **Stage (b)'s world** (`stage_b_world`, `quick`: b_random). The paper fine-tunes among
 #    four cubes at the corners. `quick` fine-tunes among five obstacles of the unseen
 #    worlds' shapes and sizes (as many as unseen env 1 has) placed at random at least 0.4 m
@@ -110,8 +112,10 @@ config.table()
 #    generalising to new layouts, a weaker claim than the paper's. World (b) is still
 #    evaluated in section 3.
 #
-# What each of deviations 8 and 9 contributes is measured by the sweep `deviations`
-# (section 7).
+# Deviations 8 and 9 change how `quick` trains, and deviation 8 also the robot it is
+# evaluated on (the authors' test-mode robot); the evaluation worlds, reward, observation
+# and action are the paper's at every profile. What each contributes is measured by the
+# sweep `deviations` (section 7).
 
 # %% [markdown]
 # ## 2. Train: the curriculum (a → b) and, as an ablation, (b) from scratch
@@ -153,7 +157,7 @@ axes[0].legend()
 save_figure(fig, out, "fig3_training_curves")
 
 # %% [markdown]
-# ## 3. Evaluation on the training world (b) and the two unseen worlds
+# ## 3. Evaluation on world (b) and the two unseen worlds
 #
 # Every agent drives to `eval_targets` fresh targets per world (evaluation seeds disjoint
 # from training seeds), on the robot it was trained with (its speed floor). A target ends as
@@ -194,7 +198,8 @@ save_figure(fig, out, "fig4_worlds_trajectories")
 #
 # RRT* (OMPL) knows the map: it plans from the robot to each target in turn, keeping the
 # collision range c_o plus 10 cm from obstacles, and a pure-pursuit controller with the same
-# speed limits drives the path. Both count a target as reached within the same 0.5 m. The
+# speed limits drives the path on the paper's robot (no speed floor: it may stop to turn on
+# the spot), from the DDPG agent's start. Both count a target as reached within the same 0.5 m. The
 # table compares detours — each driven length over the straight line from where that robot
 # began the target to the edge of the 0.5 m disc — because after a collision DDPG restarts
 # elsewhere.
@@ -259,16 +264,16 @@ save_table(ablation, out, "ablation_curriculum_vs_scratch")
 ablation
 
 # %% [markdown]
-# ## 7. Standing still, the speed floor, and what each deviation contributes
+# ## 7. Staying put, the speed floor, and what each deviation contributes
 #
 # For each curriculum agent, the table counts its time-outs in unseen env 1 (the
-# evaluation's targets), how many of them end with the robot standing still (less than 5 cm
-# moved in its last 100 steps), and asks the critic at each time-out's last state: is the
-# actor's command worth more than driving on at full speed with the same turn? Standing still
+# evaluation's targets), how many of them end with the robot staying put (its last 100
+# positions all within 25 cm of where it ends: standing, turning on the spot, or circling as
+# tightly as a floored robot can), and asks the critic at each time-out's last state: is the
+# actor's command worth more than driving on at full speed with the same turn? Staying put
 # forever is worth nothing; a critic that prefers it has learned that stopping for one step
 # and then driving on — what exploration noise always did in training — costs almost
-# nothing. A robot with a speed floor (deviation 8) cannot stand still, so with the floor
-# this counts none.
+# nothing.
 
 # %%
 cur_specs = [s for s in specs if s.variant == "curriculum"]
@@ -285,7 +290,7 @@ stalls
 floor_seed = None
 if config.speed_floor == "test":
     floor_seed = dm.evaluate_runs(config, cur_specs, min_speed=config.test_min_speed)
-    floor_seed["variant"] = "curriculum, test floor"
+    floor_seed["variant"] = dm.TEST_FLOOR_VARIANT
     floor_table = dm.aggregate(
         pd.concat([per_seed[per_seed["variant"] == "curriculum"], floor_seed])
     )
@@ -304,8 +309,9 @@ else:
 # The sweep `deviations` (in `notebooks/ddpg_mapless.sweeps.yaml`; run with
 # `roughnav sweep ddpg_mapless --name deviations`) runs this whole notebook with the speed
 # floor at test time only or always, and stage (b) in the paper's corner cubes or in random
-# layouts — four points, everything else at this profile. Here we read its merged table if it
-# has been run at this profile.
+# layouts — four points, everything else at this profile. Where the floor is at test time
+# only, the curriculum agents are reported twice: evaluated plain (no floor) and in the
+# authors' test mode. Here we read its merged table if it has been run at this profile.
 
 # %%
 merged_dev = sweep.load_merged("ddpg_mapless", profile, "deviations", hint=True)
@@ -317,12 +323,12 @@ if merged_dev is not None:
 deviations
 
 # %% [markdown]
-# ### Training longer: the `budget` sweep
+# ### Training length: the `budget` sweep
 #
-# Would more steps close the gap? The sweep `budget` (in `notebooks/ddpg_mapless.sweeps.yaml`;
-# run with `roughnav sweep ddpg_mapless --name budget`) runs this whole notebook at half the
-# quick profile's stage-(b) length and at its full length. Here we read its merged table if
-# it has been run at this profile.
+# How does success grow with training? The sweep `budget` (in
+# `notebooks/ddpg_mapless.sweeps.yaml`; run with `roughnav sweep ddpg_mapless --name budget`)
+# runs this whole notebook at each stage-(b) length of its grid. Here we read its merged table
+# if it has been run at this profile.
 
 # %%
 merged = sweep.load_merged("ddpg_mapless", profile, "budget", hint=True)
@@ -337,8 +343,7 @@ budget
 # ## 8. One episode in unseen world 1
 
 # %%
-frames = dm.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250,
-                          robot_min_speed=config.robot_min_speed)  # fmt: skip
+frames = dm.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250)
 iio.imwrite(out / "episode_unseen1.gif", np.stack(frames[::2]), duration=200, loop=0)
 plt.imshow(frames[-1])
 plt.axis("off")
@@ -394,8 +399,8 @@ write_metrics(
         "reaction_static_s": reaction["static"],
         "reaction_moving_s": reaction["moving"],
         "path_ratio_ddpg_rrt": float(ratio.mean()) if len(ratio) else float("nan"),
-        "timeouts_standing_still_unseen1": float(
-            stalls["standing_still"].sum() / max(stalls["timeouts"].sum(), 1)
+        "timeouts_staying_put_unseen1": float(
+            stalls["staying_put"].sum() / max(stalls["timeouts"].sum(), 1)
         ),
         "success_unseen1_test_floor": interval_estimate(
             floor_seed[floor_seed["world"] == "unseen1"]["success"].to_numpy()
@@ -405,16 +410,20 @@ write_metrics(
     },
     headline="success_unseen1",
     ci=(success1.low, success1.high),
-    sweep_metrics=dm.sweep_rows(per_seed),
+    sweep_metrics=dm.sweep_rows(
+        per_seed if floor_seed is None else pd.concat([per_seed, floor_seed])
+    ),
 )
 verdicts
 
 # %% [markdown]
 # ## Exercises
 #
-# 1. Set `overrides={"steps_stage_a": 1000}` (almost no pretraining): does the curriculum
-#    still beat training on (b) from scratch?
-# 2. Swap the reward for `roughnav.envs.rewards.ProgressReward` with a time cost: do the
+# 1. Set `overrides={"steps_stage_a": 5000}` (a short pretraining): how do the curriculum
+#    and training on stage (b)'s world from scratch compare now?
+# 2. Set `overrides={"speed_floor": "test", "stage_b_world": "b"}`: the paper's training at
+#    this profile's budget. Where do its targets end: reached, collision or time-out?
+# 3. Swap the reward for `roughnav.envs.rewards.ProgressReward` with a time cost: do the
 #    circles of Fig. 5 shrink?
-# 3. Give the policy 20 beams instead of 10 (`roughnav.envs.mapless.MaplessNavEnv` builds its
+# 4. Give the policy 20 beams instead of 10 (`roughnav.envs.mapless.MaplessNavEnv` builds its
 #    lidar in ten lines). Does unseen env 2 get easier?

@@ -2,11 +2,12 @@
 
 SB3's off-policy loop asks :meth:`~stable_baselines3.common.base_class.BaseAlgorithm.predict`
 for every exploratory action. ``predict`` is built for users: it checks the observation,
-switches every module of the policy to eval mode and back, and converts shapes. For a small
-actor that bookkeeping costs more than the actor itself, and it is paid at every env step.
-:class:`LeanDDPG` computes the same action with the actor directly. The result is the same
-number for number (a test checks it against SB3's DDPG), since DDPG's MLP actor has no
-batch norm or dropout for a mode switch to change. Only the time changes.
+switches every module of the policy to eval mode (``train()`` switches them back before each
+update) and converts shapes. For a small actor that bookkeeping costs more than the actor
+itself, and it is paid at every env step. :class:`LeanDDPG` computes the same action with the
+actor directly. The result is the same number for number (a test checks it against SB3's
+DDPG) because the actor it accepts has no batch norm or dropout, the only layers a mode switch
+changes, and a ``Box`` observation. Only the time changes.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from stable_baselines3 import DDPG
 from stable_baselines3.common.noise import ActionNoise
 
@@ -22,8 +24,18 @@ from stable_baselines3.common.noise import ActionNoise
 class LeanDDPG(DDPG):
     """SB3's DDPG, with exploratory actions taken from the actor without ``predict``.
 
-    DDPG takes only a ``Box`` action space (SB3 refuses any other).
+    DDPG takes only a ``Box`` action space (SB3 refuses any other); LeanDDPG also needs a
+    ``Box`` observation and an actor without batch norm or dropout, and refuses others.
     """
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        if not isinstance(self.observation_space, spaces.Box):
+            raise ValueError(f"LeanDDPG needs a Box observation, got {self.observation_space}")
+        modal = (th.nn.modules.batchnorm._BatchNorm, th.nn.Dropout)
+        if any(isinstance(m, modal) for m in self.actor.modules()):
+            raise ValueError("LeanDDPG needs an actor without batch norm or dropout: its "
+                             "exploratory actions skip predict's switch to eval mode")  # fmt: skip
 
     def _sample_action(
         self,

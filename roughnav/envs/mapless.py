@@ -98,8 +98,9 @@ B_RANDOM = ArenaSpec(
     min_clearance=0.4,
 )
 """``b_random``: five obstacles of the unseen worlds' shapes and sizes (as many as unseen env 1
-has) at random positions, at least 0.4 m apart, redrawn at every reset; never one of the fixed
-unseen layouts (those are drawn from their own seeds, :data:`UNSEEN_LAYOUT_SEEDS`)."""
+has) at random positions, at least 0.4 m apart, redrawn at every reset from the episode's
+generator. Nothing excludes a draw close to a fixed unseen layout (those come from their own
+seeds, :data:`UNSEEN_LAYOUT_SEEDS`)."""
 
 UNSEEN_LAYOUT_SEEDS = {"unseen1": 101, "unseen2": 202}
 """Each unseen env is one fixed world, as in the paper; these seeds draw them."""
@@ -191,7 +192,9 @@ class MaplessNavEnv(FlatNavEnv):
 
     def _make_layout(self, rng: np.random.Generator) -> Layout:
         """A random world's layout, drawn again from the same generator (so still seeded) in
-        the rare draw whose obstacles do not fit."""
+        the rare draw whose obstacles do not fit; a fixed world's layout as it is."""
+        if not self.new_layout_each_episode:  # fixed seed or named: a redraw repeats it
+            return super()._make_layout(rng)
         for _ in range(LAYOUT_TRIES - 1):
             try:
                 return super()._make_layout(rng)

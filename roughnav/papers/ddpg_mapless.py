@@ -119,7 +119,7 @@ class DdpgMaplessConfig(PaperConfig):
         "where test_min_speed applies: 'test', only in the extra authors'-test-mode evaluation; "
         "'always', the robot's speed range in training and in every evaluation",
         "code: the floor is in the testing branch only; quick uses it always, a stated deviation "
-        "(without it the greedy agents stop in front of obstacles, section 7)",
+        "(section 7 and the deviations sweep measure what it changes)",
         budget=True,
         choices=("test", "always"),
     )
@@ -157,6 +157,7 @@ class DdpgMaplessConfig(PaperConfig):
             "rrt_time_limit": 0.2,
             "batch_size": 32,
             "train_freq": 2,
+            "speed_floor": "always",
             "stage_b_world": "b_random",
         },
         "quick": {
@@ -297,7 +298,7 @@ def train(spec: Any, out_dir: Path, progress: Callable[[int], None]) -> dict[str
                 action_noise=noise,
                 policy_kwargs={
                     "net_arch": {"pi": p["net_arch"], "qf": p["net_arch"]},
-                    "optimizer_kwargs": {"fused": True},  # one kernel per step: ~10 % faster
+                    "optimizer_kwargs": {"fused": True},  # one kernel per update (faster on CPU)
                 },
                 seed=spec.seed,
                 device=resolve_device(p["device"]),
@@ -500,7 +501,7 @@ def drive(
         if min_speed > robot_min_speed:
             policy = floored_policy(policy, min_speed, robot_min_speed)
         table = drive_targets(policy, env, n_targets, seed, max_steps_per_target)
-        table.attrs["min_speed"] = min_speed
+        table.attrs["min_speed"] = min_speed if min_speed > robot_min_speed else 0.0
         table.attrs["robot_min_speed"] = robot_min_speed
         return table
     finally:
@@ -565,7 +566,8 @@ def drive_runs(
 ) -> Driven:
     """Per (variant, seed, world): the :func:`drive` table over ``config.eval_targets``
     targets. Evaluation seeds are disjoint from training seeds (10_000 + training seed), so
-    every start and target is fresh. ``min_speed`` as in :func:`evaluate`."""
+    every start and target is fresh. Each agent drives the robot it was trained with (its
+    spec's speed floor); ``min_speed`` as in :func:`evaluate`."""
     from tqdm.auto import tqdm
 
     driven: Driven = {}
@@ -578,7 +580,7 @@ def drive_runs(
                 10_000 + spec.seed,
                 config.eval_arrive_distance,
                 min_speed=min_speed,
-                robot_min_speed=config.robot_min_speed,
+                robot_min_speed=spec.params.get("min_speed", 0.0),
             )
     return driven
 
@@ -624,15 +626,16 @@ def stall_analysis(
     specs: list[Any],
     world: str = "unseen1",
     window: int = 100,
-    still: float = 0.05,
+    still: float = 0.25,
     driven: Driven | None = None,
 ) -> pd.DataFrame:
     """Why targets time out: per agent, its time-outs on ``world`` (the evaluation's targets and
     seed; the tables come from ``driven``, :func:`drive_runs`, where given), how many end with
-    the robot standing still (it moved less than ``still`` m in the last ``window`` steps), and
-    the critic's verdict at each time-out's last state: the median of Q(s, the actor's command)
-    minus Q(s, the same turn at full speed). A positive gap means the critic itself rates
-    standing there above driving on.
+    the robot staying put (every position of its last ``window`` steps within ``still`` m of
+    where it ends: standing, turning on the spot, or circling as tightly as a robot with a
+    speed floor can), and the critic's verdict at each time-out's last state: the median of
+    Q(s, the actor's command) minus Q(s, the same turn at full speed). A positive gap means the
+    critic itself rates staying there above driving on.
     """
     import numpy as np
     import pandas as pd
@@ -651,13 +654,13 @@ def stall_analysis(
         else:
             table = drive(model, world, config.eval_targets, 10_000 + spec.seed,
                           config.eval_arrive_distance,
-                          robot_min_speed=config.robot_min_speed)  # fmt: skip
+                          robot_min_speed=spec.params.get("min_speed", 0.0))  # fmt: skip
         outs = table["outcome"].to_numpy()
         timeouts = np.flatnonzero(outs == "timeout")
-        moved = []
+        spread = []  # farthest any of the last window's positions lies from the final one
         for k in timeouts:
             xy = np.asarray(table.attrs["trajectories"][k][-(window + 1) :])
-            moved.append(float(np.hypot(*np.diff(xy, axis=0).T).sum()))
+            spread.append(float(np.hypot(*(xy - xy[-1]).T).max()))
         gaps = []
         if len(timeouts):
             obs = th.as_tensor(np.stack([table.attrs["final_obs"][k] for k in timeouts]))
@@ -674,7 +677,7 @@ def stall_analysis(
                 "world": world,
                 "targets": len(table),
                 "timeouts": len(timeouts),
-                "standing_still": int(np.sum(np.array(moved) < still)),
+                "staying_put": int(np.sum(np.array(spread) < still)),
                 "median_q_actor_minus_full": float(np.median(gaps)) if len(gaps) else np.nan,
                 "share_critic_prefers_actor": float(np.mean(np.array(gaps) > 0))
                 if len(gaps)
@@ -685,14 +688,17 @@ def stall_analysis(
 
 
 def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) -> dict[str, Any]:
-    """The same numbered targets in unseen env 1, driven by DDPG and by RRT* + pure pursuit."""
+    """The same numbered targets in unseen env 1, driven by DDPG (on the robot it was trained
+    with) and by RRT* + pure pursuit (on the paper's robot, which may stop to turn on the spot);
+    both start from the same pose."""
     import numpy as np
 
     from roughnav.agents.planners import PurePursuit, plan_and_follow_sequence
     from roughnav.envs.mapless import COLLISION_RANGE, OMEGA_MAX, V_MAX
+    from roughnav.evaluation import trained_params
 
-    env = make_eval_env("unseen1", config.eval_arrive_distance,
-                        robot_min_speed=config.robot_min_speed)  # fmt: skip
+    floor = trained_params(model_path).get("min_speed", 0.0)
+    env = make_eval_env("unseen1", config.eval_arrive_distance, robot_min_speed=floor)
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     s = env.robot.state()
@@ -706,6 +712,8 @@ def fig5_sequence(config: DdpgMaplessConfig, model_path: Path, seed: int = 5) ->
     ddpg = drive_targets(
         policy_of(load_model(model_path)), env, len(targets), seed, 500, targets=targets
     )
+    env.close()
+    env = make_eval_env("unseen1", config.eval_arrive_distance)
     env.reset(seed=seed)
     rrt = plan_and_follow_sequence(
         env,
@@ -792,14 +800,14 @@ def fig6_probe(config: DdpgMaplessConfig, model_path: Path, steps: int = 80) -> 
 
     import pandas as pd
 
-    from roughnav.envs.mapless import OMEGA_MAX, V_MAX
+    from roughnav.evaluation import trained_params
 
     policy = policy_of(load_model(model_path))
-    v_low = config.robot_min_speed
+    floor = trained_params(model_path).get("min_speed", 0.0)
     rows = []
     for name, layout in probe_layouts().items():
         env = make_eval_env("a", config.eval_arrive_distance, layout=layout,
-                            robot_min_speed=config.robot_min_speed)  # fmt: skip
+                            robot_min_speed=floor)  # fmt: skip
         env.reset(seed=0)
         env.robot.reset(-1.5, 0.0, 0.0)
         obs = env.set_goal((1.5, 0.0))
@@ -813,8 +821,8 @@ def fig6_probe(config: DdpgMaplessConfig, model_path: Path, steps: int = 80) -> 
                     "t_s": (t + 1) * env.world.control_dt,
                     "a_v": float(action[0]),
                     "a_omega": float(action[1]),
-                    "v": v_low + 0.5 * (float(action[0]) + 1.0) * (V_MAX - v_low),
-                    "omega": float(action[1]) * OMEGA_MAX,
+                    "v": s.v,  # the commands the robot drives, after its action mapping
+                    "omega": s.omega,
                     "x": s.x,
                     "y": s.y,
                     "collision": info["collision"],
@@ -843,14 +851,14 @@ def reaction_times(probe: pd.DataFrame, threshold: float = 0.1) -> dict[str, flo
     return out
 
 
-def episode_frames(
-    model_path: Path, world: str, seed: int, steps: int, robot_min_speed: float = 0.0
-) -> list[np.ndarray]:
-    """Top-down frames of one episode of the agent (for a GIF), on a robot with the speed
-    floor ``robot_min_speed``."""
+def episode_frames(model_path: Path, world: str, seed: int, steps: int) -> list[np.ndarray]:
+    """Top-down frames of one episode of the agent (for a GIF), on the robot it was trained
+    with."""
     from roughnav.envs.mapless import MaplessNavEnv
+    from roughnav.evaluation import trained_params
 
-    env = MaplessNavEnv(world=world, min_speed=robot_min_speed, render_mode="rgb_array")
+    floor = trained_params(model_path).get("min_speed", 0.0)
+    env = MaplessNavEnv(world=world, min_speed=floor, render_mode="rgb_array")
     policy = policy_of(load_model(model_path))
     obs, _ = env.reset(seed=seed)
     frames = []
@@ -908,6 +916,9 @@ def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
     return sweep_table(merged, ("steps_stage_b",))
 
 
+TEST_FLOOR_VARIANT = "curriculum, test floor"
+"""The curriculum agents evaluated in the authors' test mode (only where trained without it)."""
+
 DEVIATION_KEYS = ("speed_floor", "stage_b_world")
 """The grid of the ``deviations`` sweep: deviations 8 and 9 of the notebook."""
 
@@ -926,7 +937,7 @@ def plot_deviations(table: pd.DataFrame, paper: dict[str, float] | None = None) 
 
     points = sorted({tuple(r) for r in table[list(DEVIATION_KEYS)].to_numpy()})
     worlds = [w for w in EVAL_WORLDS if w in set(table["world"])]
-    variants = [v for v in VARIANTS if v in set(table["variant"])]
+    variants = [v for v in (*VARIANTS, TEST_FLOOR_VARIANT) if v in set(table["variant"])]
     fig, axes = plt.subplots(1, len(variants), figsize=(6.0 * len(variants), 3.8), sharey=True)
     width = 0.8 / len(points)
     for ax, variant in zip(list(np.atleast_1d(axes)), variants, strict=True):
@@ -934,6 +945,8 @@ def plot_deviations(table: pd.DataFrame, paper: dict[str, float] | None = None) 
         for k, point in enumerate(points):
             rows = part[(part["speed_floor"] == point[0]) & (part["stage_b_world"] == point[1])]
             rows = rows.set_index("world").reindex(worlds)
+            if rows["success"].isna().all():  # e.g. no test-mode rows where the floor is always
+                continue
             x = np.arange(len(worlds)) + (k - (len(points) - 1) / 2) * width
             ax.bar(x, rows["success"], width, label=f"floor {point[0]}, (b) {point[1]}",
                    yerr=[rows["success"] - rows["success_low"],
@@ -945,7 +958,10 @@ def plot_deviations(table: pd.DataFrame, paper: dict[str, float] | None = None) 
         ax.set(title=variant, ylim=(0, 1.05), xlabel="evaluation world")
     np.atleast_1d(axes)[0].set_ylabel("targets reached (IQM, 95 % CI)")
     np.atleast_1d(axes)[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle("Deviations sweep: speed floor x stage (b) world (dashed: the paper)")
+    fig.suptitle(
+        "Deviations sweep: speed floor x stage (b) world (dashed: the paper); floor "
+        "'test': trained without it, evaluated plain and (its own panel) in test mode"
+    )
     fig.tight_layout()
     return fig
 

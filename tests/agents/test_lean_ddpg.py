@@ -16,6 +16,12 @@ def _train(cls, steps=1200):
     model = cls("MlpPolicy", env, learning_starts=300, batch_size=32, train_freq=4,
                 policy_kwargs={"net_arch": [16, 16]}, action_noise=noise, seed=0,
                 device="cpu")  # fmt: skip
+    if cls is LeanDDPG:  # its exploratory actions must not come from predict
+
+        def no_predict(*args, **kwargs):
+            raise AssertionError("LeanDDPG called predict")
+
+        model.predict = no_predict
     model.learn(steps)
     env.close()
     return model

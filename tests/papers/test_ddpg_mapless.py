@@ -12,6 +12,7 @@ import pytest
 
 import roughnav  # noqa: F401
 from roughnav import papers
+from roughnav.config import ParameterError
 from roughnav.envs.mapless import (
     COLLISION_RANGE,
     RANGE_NORMALISATION,
@@ -219,7 +220,7 @@ def test_test_floor_raises_only_the_linear_command_to_5_cm_per_s():
     assert a[1] == pytest.approx(0.3)
     fast = dm.floored_policy(lambda obs: np.array([0.5, -1.0], dtype=np.float32), 0.05)
     assert fast(np.zeros(14)) == pytest.approx([0.5, -1.0])
-    with pytest.raises(Exception, match="test_min_speed"):
+    with pytest.raises(ParameterError, match="test_min_speed"):
         dm.DdpgMaplessConfig.for_profile("quick", overrides={"test_min_speed": 0.6})
 
 
@@ -234,7 +235,7 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(
     assert stand["path_m"].max() == pytest.approx(0.0, abs=1e-9)
     assert len(stand.attrs["final_obs"]) == 2 and stand.attrs["final_obs"][0].shape == (14,)
     model_path, _, _, config = tiny_agent
-    spec = RunSpec("curriculum", 0, {}, tmp_path, "x:y")
+    spec = RunSpec("curriculum", 0, {"min_speed": config.robot_min_speed}, tmp_path, "x:y")
     spec_dir = spec.run_dir
     spec_dir.mkdir(parents=True, exist_ok=True)
     (spec_dir / "model.zip").write_bytes(model_path.read_bytes())
@@ -245,7 +246,7 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(
     assert loads == [spec_dir / "model.zip"]  # one load serves the drive and the critic
     row = table.iloc[0]
     assert row["targets"] == config.eval_targets
-    assert 0 <= row["standing_still"] <= row["timeouts"] <= row["targets"]
+    assert 0 <= row["staying_put"] <= row["timeouts"] <= row["targets"]
     if row["timeouts"]:
         assert 0.0 <= row["share_critic_prefers_actor"] <= 1.0
     # the evaluation's own driven tables give the same analysis and metrics as driving again
@@ -263,6 +264,17 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(
                                   again)  # fmt: skip
     with pytest.raises(KeyError, match="no driven table"):
         dm.stall_analysis(config, [spec], world="b", driven=driven)
+    assert driven[("curriculum", 0, "a")].attrs["robot_min_speed"] == config.robot_min_speed
+    # a floored robot circling on its tightest turn (radius 0.05 / 0.5 = 0.1 m) stays put
+    env = dm.make_eval_env("a", 0.5, robot_min_speed=0.05)
+    circling = dm.drive_targets(lambda obs: np.array([-1.0, 1.0]), env, 2, 0, 150)
+    env.close()
+    assert list(circling["outcome"]) == ["timeout", "timeout"]
+    assert circling["path_m"].min() == pytest.approx(150 * 0.005, rel=1e-3)  # 0.75 m driven
+    circled = dm.stall_analysis(
+        config, [spec], world="a", driven={("curriculum", 0, "a"): circling}
+    )
+    assert circled.iloc[0][["timeouts", "staying_put"]].tolist() == [2, 2]
     driven[("curriculum", 0, "a")].attrs["min_speed"] = 0.05
     with pytest.raises(ValueError, match="speed floor"):
         dm.stall_analysis(config, [spec], world="a", driven=driven)
@@ -358,21 +370,24 @@ def test_speed_floor_maps_the_action_onto_floor_to_v_max():
             MaplessNavEnv(world="a", min_speed=bad)
 
 
-def test_b_random_redraws_five_obstacles_every_episode_and_never_an_unseen_layout():
+def test_b_random_redraws_five_obstacles_at_every_reset_from_the_episode_seed():
     env = MaplessNavEnv(world="b_random")
-    layouts = []
-    for seed in (0, 1, 2):
-        env.reset(seed=seed)
+    env.reset(seed=0)
+    layouts = [env.arena.layout]
+    for _ in range(2):  # unseeded resets, as in training: a new layout every time
+        env.reset()
         layouts.append(env.arena.layout)
-        assert len(env.arena.layout.obstacles) == 5
+    assert all(len(layout.obstacles) == 5 for layout in layouts)
+    assert len({repr(layout) for layout in layouts}) == 3
     env.reset(seed=0)
     assert env.arena.layout == layouts[0]  # the episode seed draws the layout
-    assert layouts[0] != layouts[1] != layouts[2]
-    unseen = MaplessNavEnv(world="unseen1")
-    unseen.reset(seed=0)
-    assert unseen.arena.layout not in layouts
+    fixed = MaplessNavEnv(world="unseen1")
+    fixed.reset(seed=0)
+    first = fixed.arena.layout
+    fixed.reset()
+    assert fixed.arena.layout == first  # an unseen world is one fixed layout
     env.close()
-    unseen.close()
+    fixed.close()
 
 
 def test_profiles_place_the_floor_and_the_stage_b_world():
@@ -390,7 +405,7 @@ def test_profiles_place_the_floor_and_the_stage_b_world():
     assert [w for w, _ in next(s for s in specs if s.variant == "curriculum").params["stages"]] == [
         "a", "b_random"]  # fmt: skip
     for field, bad in (("speed_floor", "never"), ("stage_b_world", "c")):
-        with pytest.raises(Exception, match=rf"^{field}: .*not allowed"):
+        with pytest.raises(ParameterError, match=rf"^{field}: .*not allowed"):
             dm.DdpgMaplessConfig.for_profile("quick", overrides={field: bad})
 
 
@@ -404,8 +419,11 @@ def test_floored_agent_trains_and_drives_on_its_own_robot(tmp_path, monkeypatch)
     model = dm.load_model(tmp_path / "model.zip")
     assert model.train_freq.frequency == config.train_freq == 2
     assert model.batch_size == config.batch_size == 32
-    table = dm.drive(model, "unseen1", 3, seed=4, robot_min_speed=0.05)
-    assert table.attrs["robot_min_speed"] == 0.05
+    spec.run_dir.mkdir(parents=True, exist_ok=True)
+    (spec.run_dir / "model.zip").write_bytes((tmp_path / "model.zip").read_bytes())
+    evaluated = dm.DdpgMaplessConfig.for_profile("smoke", overrides={"eval_targets": 3})
+    table = dm.drive_runs(evaluated, [spec], worlds=("unseen1",))[("scratch", 0, "unseen1")]
+    assert table.attrs["robot_min_speed"] == 0.05  # the evaluation drives the trained robot
     steps = table["steps"].sum()
     # the robot never goes slower than the floor: every step drives at least 5 mm
     assert table["path_m"].sum() >= 0.005 * steps - 1e-6
@@ -439,7 +457,7 @@ def test_evaluate_cli_drives_each_agent_on_the_robot_in_its_train_json(tmp_path,
     out = dm.evaluate_cli("quick", "unseen1", 3, 7)
     assert seen == {"seed0": 0.05, "seed1": 0.0} and set(out["per_seed"]) == {"seed0", "seed1"}
     (folder / "seed1" / "train.json").unlink()
-    with pytest.raises(Exception, match=r"has no train\.json"):
+    with pytest.raises(ParameterError, match=r"has no train\.json"):
         dm.evaluate_cli("quick", "unseen1", 3, 7)
 
 
@@ -485,8 +503,17 @@ def test_a_random_layout_that_does_not_fit_is_drawn_again_from_the_same_generato
     assert len(calls) == 3 and len({id(r) for r in calls}) == 1
     assert len(env.arena.layout.obstacles) == 5
     env.close()
-    monkeypatch.setattr(FlatNavEnv, "_make_layout", lambda self, rng: (_ for _ in ()).throw(
-        RuntimeError("could not place")))  # fmt: skip
+    failed = []
+
+    def never(self, rng):
+        failed.append(rng)
+        raise RuntimeError("could not place")
+
+    monkeypatch.setattr(FlatNavEnv, "_make_layout", never)
     with pytest.raises(RuntimeError, match="could not place"):
         MaplessNavEnv(world="b_random").reset(seed=0)
-    assert mapless.LAYOUT_TRIES == 20
+    assert len(failed) == mapless.LAYOUT_TRIES  # then it gives up
+    failed.clear()
+    with pytest.raises(RuntimeError, match="could not place"):
+        MaplessNavEnv(world="unseen1").reset(seed=0)
+    assert len(failed) == 1  # a fixed world's seed would only draw the same layout again
