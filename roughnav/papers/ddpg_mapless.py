@@ -949,6 +949,7 @@ def plot_deviations(table: pd.DataFrame, paper: dict[str, float] | None = None) 
                 continue
             x = np.arange(len(worlds)) + (k - (len(points) - 1) / 2) * width
             ax.bar(x, rows["success"], width, label=f"floor {point[0]}, (b) {point[1]}",
+                   color=f"C{k}",  # one colour a point in every panel, whatever it skips
                    yerr=[rows["success"] - rows["success_low"],
                          rows["success_high"] - rows["success"]], capsize=2)  # fmt: skip
         for j, world in enumerate(worlds):

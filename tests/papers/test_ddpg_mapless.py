@@ -480,6 +480,19 @@ def test_deviations_table_and_figure_from_a_merged_sweep(tmp_path):
     assert (best["success_low"] <= 0.9).all() and (best["success_high"] >= 0.9).all()
     fig = dm.plot_deviations(table, {"unseen1": 1.0})
     assert len(fig.axes) == 1 and len(fig.axes[0].patches) == 8  # 4 points x 2 worlds
+    # a panel missing some points keeps each point's colour (test-mode rows: floor 'test' only)
+    only_test = table[table["speed_floor"] == "test"].assign(variant=dm.TEST_FLOOR_VARIANT)
+    fig = dm.plot_deviations(pd.concat([table, only_test]), None)
+    from matplotlib.container import BarContainer
+
+    def bars(ax):
+        return {c.get_label(): c.patches[0].get_facecolor()
+                for c in ax.containers if isinstance(c, BarContainer)}  # fmt: skip
+
+    colour, partial = bars(fig.axes[0]), bars(fig.axes[1])
+    assert sorted(partial) == ["floor test, (b) b", "floor test, (b) b_random"]
+    assert all(partial[label] == colour[label] for label in partial)
+    assert len(set(colour.values())) == 4
     paths = dm.sweep_figures(merged, merged, tmp_path)
     assert [p.stem for p in paths] == ["deviations_sweep"] and paths[0].exists()
 
