@@ -317,7 +317,8 @@ else:
 merged_dev = sweep.load_merged("ddpg_mapless", profile, "deviations", hint=True)
 deviations = None
 if merged_dev is not None:
-    deviations = dm.deviations_table(merged_dev)
+    saved = sweep.sweep_folder("ddpg_mapless", profile, "deviations") / "aggregated.csv"
+    deviations = dm.deviations_table(merged_dev, pd.read_csv(saved) if saved.exists() else None)
     save_figure(dm.plot_deviations(deviations, dm.paper_success()), out, "deviations_sweep")
     save_table(deviations, out, "deviations_sweep")
 deviations
@@ -334,7 +335,8 @@ deviations
 merged = sweep.load_merged("ddpg_mapless", profile, "budget", hint=True)
 budget = None
 if merged is not None:
-    budget = dm.budget_table(merged)
+    saved = sweep.sweep_folder("ddpg_mapless", profile, "budget") / "aggregated.csv"
+    budget = dm.budget_table(merged, pd.read_csv(saved) if saved.exists() else None)
     save_figure(dm.plot_budget_sweep(budget, dm.paper_success()), out, "budget_sweep")
     save_table(budget, out, "budget_sweep")
 budget

@@ -567,22 +567,24 @@ def drive_runs(
     """Per (variant, seed, world): the :func:`drive` table over ``config.eval_targets``
     targets. Evaluation seeds are disjoint from training seeds (10_000 + training seed), so
     every start and target is fresh. Each agent drives the robot it was trained with (its
-    spec's speed floor); ``min_speed`` as in :func:`evaluate`."""
-    from tqdm.auto import tqdm
+    spec's speed floor); ``min_speed`` as in :func:`evaluate`. The tables are driven in
+    worker processes (:func:`roughnav.experiment.parallel_map`), each one as it would be here.
+    """
+    from roughnav.experiment import parallel_map
 
-    driven: Driven = {}
-    for spec in tqdm(specs, desc="evaluating", unit="agent"):
+    keys, tasks = [], []
+    for spec in specs:
         for world in worlds:
-            driven[(spec.variant, spec.seed, world)] = drive(
-                spec.run_dir / "model.zip",
-                world,
-                config.eval_targets,
-                10_000 + spec.seed,
-                config.eval_arrive_distance,
-                min_speed=min_speed,
-                robot_min_speed=spec.params.get("min_speed", 0.0),
-            )
-    return driven
+            keys.append((spec.variant, spec.seed, world))
+            tasks.append((spec.run_dir / "model.zip", world, config.eval_targets,
+                          10_000 + spec.seed, config.eval_arrive_distance, min_speed,
+                          spec.params.get("min_speed", 0.0)))  # fmt: skip
+    return dict(zip(keys, parallel_map(_drive_task, tasks, desc="evaluating"), strict=True))
+
+
+def _drive_task(task: tuple[Any, ...]) -> pd.DataFrame:
+    path, world, n, seed, arrive, min_speed, robot_min_speed = task
+    return drive(path, world, n, seed, arrive, 250, min_speed, robot_min_speed)
 
 
 def evaluate_runs(
@@ -890,16 +892,21 @@ def sweep_rows(per_seed: pd.DataFrame) -> list[dict[str, Any]]:
     ]
 
 
-def sweep_table(merged: pd.DataFrame, keys: tuple[str, ...]) -> pd.DataFrame:
+def sweep_table(
+    merged: pd.DataFrame, keys: tuple[str, ...], aggregated: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """Per variant, world and value of the sweep's grid ``keys``: every rate as the IQM over
     seeds with its 95 % CI's ends (``<metric>_low``, ``<metric>_high``) — the sweep's own
-    aggregation (:func:`roughnav.sweep.aggregate`), one row per point and world."""
+    aggregation (:func:`roughnav.sweep.aggregate`, or its saved ``aggregated`` table, which
+    spares the bootstrap), one row per point and world."""
     import pandas as pd
 
     from roughnav.sweep import aggregate
 
     rates = ("success", "collision", "timeout")
-    aggregated = aggregate(merged[merged["metric"].isin(rates)])
+    if aggregated is None:
+        aggregated = aggregate(merged[merged["metric"].isin(rates)])
+    aggregated = aggregated[aggregated["metric"].isin(rates)]
     rows = []
     for values, g in aggregated.groupby(["variant", "world", *keys], sort=True):
         row: dict[str, Any] = dict(zip(["variant", "world", *keys], values, strict=True))
@@ -911,9 +918,9 @@ def sweep_table(merged: pd.DataFrame, keys: tuple[str, ...]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def budget_table(merged: pd.DataFrame) -> pd.DataFrame:
+def budget_table(merged: pd.DataFrame, aggregated: pd.DataFrame | None = None) -> pd.DataFrame:
     """:func:`sweep_table` of the ``budget`` sweep (grid: ``steps_stage_b``)."""
-    return sweep_table(merged, ("steps_stage_b",))
+    return sweep_table(merged, ("steps_stage_b",), aggregated)
 
 
 TEST_FLOOR_VARIANT = "curriculum, test floor"
@@ -923,9 +930,9 @@ DEVIATION_KEYS = ("speed_floor", "stage_b_world")
 """The grid of the ``deviations`` sweep: deviations 8 and 9 of the notebook."""
 
 
-def deviations_table(merged: pd.DataFrame) -> pd.DataFrame:
+def deviations_table(merged: pd.DataFrame, aggregated: pd.DataFrame | None = None) -> pd.DataFrame:
     """:func:`sweep_table` of the ``deviations`` sweep (grid: speed floor x stage-(b) world)."""
-    return sweep_table(merged, DEVIATION_KEYS)
+    return sweep_table(merged, DEVIATION_KEYS, aggregated)
 
 
 def plot_deviations(table: pd.DataFrame, paper: dict[str, float] | None = None) -> Any:
@@ -1016,9 +1023,11 @@ def sweep_figures(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path)
         return []
     use_style()
     if "steps_stage_b" in merged.columns:
-        fig, name = plot_budget_sweep(budget_table(merged), paper_success()), "budget_sweep"
+        table, name = budget_table(merged, aggregated), "budget_sweep"
+        fig = plot_budget_sweep(table, paper_success())
     elif set(DEVIATION_KEYS) <= set(merged.columns):
-        fig, name = plot_deviations(deviations_table(merged), paper_success()), "deviations_sweep"
+        table, name = deviations_table(merged, aggregated), "deviations_sweep"
+        fig = plot_deviations(table, paper_success())
     else:
         return []
     path = save_figure(fig, out_dir, name)

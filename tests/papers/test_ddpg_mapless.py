@@ -22,6 +22,7 @@ from roughnav.envs.mapless import (
 from roughnav.envs.rewards import StepContext
 from roughnav.experiment import RunSpec
 from roughnav.papers import ddpg_mapless as dm
+from roughnav.sweep import aggregate
 
 
 def ctx(**kw):
@@ -317,9 +318,9 @@ def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp
     assert dm.paper_success() == {"unseen1": 1.0}
     plotter = papers.get("ddpg_mapless").sweep_plotter
     assert plotter == "roughnav.papers.ddpg_mapless:sweep_figures"
-    paths = dm.sweep_figures(merged, merged, tmp_path)
+    paths = dm.sweep_figures(merged, aggregate(merged), tmp_path)
     assert [p.stem for p in paths] == ["budget_sweep"] and paths[0].exists()
-    assert dm.sweep_figures(merged.drop(columns="steps_stage_b"), merged, tmp_path) == []
+    assert dm.sweep_figures(merged.drop(columns="steps_stage_b"), None, tmp_path) == []
 
 
 def test_fig5_table_compares_detours_from_each_robots_own_start():
@@ -493,7 +494,7 @@ def test_deviations_table_and_figure_from_a_merged_sweep(tmp_path):
     assert sorted(partial) == ["floor test, (b) b", "floor test, (b) b_random"]
     assert all(partial[label] == colour[label] for label in partial)
     assert len(set(colour.values())) == 4
-    paths = dm.sweep_figures(merged, merged, tmp_path)
+    paths = dm.sweep_figures(merged, aggregate(merged), tmp_path)
     assert [p.stem for p in paths] == ["deviations_sweep"] and paths[0].exists()
 
 
@@ -530,3 +531,43 @@ def test_a_random_layout_that_does_not_fit_is_drawn_again_from_the_same_generato
     with pytest.raises(RuntimeError, match="could not place"):
         MaplessNavEnv(world="unseen1").reset(seed=0)
     assert len(failed) == 1  # a fixed world's seed would only draw the same layout again
+
+
+def test_drive_runs_in_workers_give_the_tables_driven_here(tiny_agent, tmp_path):
+    model_path, _, _, config = tiny_agent
+    spec = RunSpec("curriculum", 0, {"min_speed": config.robot_min_speed}, tmp_path, "x:y")
+    spec.run_dir.mkdir(parents=True, exist_ok=True)
+    (spec.run_dir / "model.zip").write_bytes(model_path.read_bytes())
+    driven = dm.drive_runs(config, [spec], worlds=("a", "unseen1"))  # two items: two workers
+    for world in ("a", "unseen1"):
+        here = dm.drive(
+            spec.run_dir / "model.zip", world, config.eval_targets, 10_000,
+            config.eval_arrive_distance, robot_min_speed=config.robot_min_speed,
+        )  # fmt: skip
+        there = driven[("curriculum", 0, world)]
+        pd.testing.assert_frame_equal(there, here)
+        assert there.attrs["trajectories"] == here.attrs["trajectories"]
+        assert there.attrs["robot_min_speed"] == config.robot_min_speed
+
+
+def test_sweep_table_reads_the_saved_aggregation_instead_of_bootstrapping_again():
+    from roughnav.sweep import aggregate
+
+    merged = pd.DataFrame(
+        [
+            {
+                "metric": m,
+                "value": v + 0.1 * s,
+                "variant": "scratch",
+                "seed": s,
+                "world": "b",
+                "steps_stage_b": 70_000,
+            }
+            for s in (0, 1)
+            for m, v in (("success", 0.5), ("collision", 0.2), ("timeout", 0.3))
+        ]
+    )
+    fresh = dm.budget_table(merged)
+    saved = dm.budget_table(merged, aggregate(merged))
+    pd.testing.assert_frame_equal(fresh, saved)
+    assert fresh["success"].tolist() == pytest.approx([0.55])
