@@ -73,9 +73,10 @@ lock: venv ## regenerate environment.lock from pyproject.toml (pip-compile)
 		--no-emit-index-url --no-emit-find-links --output-file environment.lock pyproject.toml \
 		2>&1 | $(QUIET_PIP)
 
-lint: venv ## ruff format check, ruff check, notebook/pair check
+lint: venv ## ruff format check, ruff check, the import-layer contracts, notebook/pair check
 	$(BIN)/ruff format --check .
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports
 	$(BIN)/roughnav check-notebooks
 
 format: venv ## ruff format and fix

@@ -40,18 +40,19 @@ import numpy as np
 import pandas as pd
 from IPython.display import display
 
-from roughnav import papers, sweep
+from roughnav import registry, sweep_merge
 from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
 from roughnav.experiment import load_episodes, run_all
-from roughnav.papers import ddpg_mapless as dm
+from roughnav.papers.ddpg_mapless import analysis, evaluate, figures, train
+from roughnav.papers.ddpg_mapless.config import EVAL_WORLDS, TEST_FLOOR_VARIANT
 from roughnav.plotting import draw_layout, draw_targets, mean_band, save_figure, use_style
 from roughnav.results import save_table, write_metrics
 
 use_style()
 out = Path(out_dir)
-paper = papers.get("ddpg_mapless")
+paper = registry.get("ddpg_mapless")
 facts = paper.facts()
-config = papers.resolve("ddpg_mapless", profile, seeds, overrides)
+config = registry.resolve("ddpg_mapless", profile, seeds, overrides)
 paper.setup_table()
 
 # %% [markdown]
@@ -128,7 +129,7 @@ print(
     f"stage (b) world: {config.stage_b_world}; robot speed floor in training and "
     f"evaluation: {config.robot_min_speed} m/s"
 )
-specs = dm.run_specs(config, out / "agents")
+specs = train.run_specs(config, out / "agents")
 records = run_all(specs)
 pd.DataFrame(
     [
@@ -141,7 +142,7 @@ pd.DataFrame(
 # ### Fig. 3 analogue: training curves of stage (a) and stage (b)
 
 # %%
-curves = dm.training_curves(load_episodes(specs), window=max(config.steps_stage_a // 10, 100))
+curves = analysis.training_curves(load_episodes(specs), window=max(config.steps_stage_a // 10, 100))
 fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
 for variant, label in (("curriculum", "curriculum a → b"), ("scratch", "(b) from scratch")):
     part = curves[curves["variant"] == variant]
@@ -165,10 +166,10 @@ save_figure(fig, out, "fig3_training_curves")
 # four corner cubes, whichever world stage (b) trained in.
 
 # %%
-driven = dm.drive_runs(config, specs)  # the driven targets, kept for section 7
-per_seed = dm.evaluate_runs(config, specs, driven=driven)
+driven = evaluate.drive_runs(config, specs)  # the driven targets, kept for section 7
+per_seed = evaluate.evaluate_runs(config, specs, driven=driven)
 save_table(per_seed, out, "evaluation_per_seed")
-table = dm.aggregate(per_seed)
+table = analysis.aggregate(per_seed)
 table.insert(2, "paper_success", table["world"].map({"unseen1": 1.0}).astype(object))
 save_table(table, out, "evaluation")
 table
@@ -179,10 +180,12 @@ table
 # %%
 best = next(s for s in specs if s.variant == "curriculum")
 fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
-for ax, world in zip(axes, dm.EVAL_WORLDS, strict=True):
-    env = dm.make_eval_env(world, config.eval_arrive_distance,
+for ax, world in zip(axes, EVAL_WORLDS, strict=True):
+    env = evaluate.make_eval_env(world, config.eval_arrive_distance,
                            robot_min_speed=config.robot_min_speed)  # fmt: skip
-    run = dm.drive_targets(dm.policy_of(dm.load_model(best.run_dir / "model.zip")), env, 5, 7, 250)
+    run = evaluate.drive_targets(
+        evaluate.policy_of(evaluate.load_model(best.run_dir / "model.zip")), env, 5, 7, 250
+    )
     draw_layout(ax, env.arena.layout)
     for points, row in zip(run.attrs["trajectories"], run.to_dict("records"), strict=True):
         xy = np.asarray(points)
@@ -205,7 +208,7 @@ save_figure(fig, out, "fig4_worlds_trajectories")
 # elsewhere.
 
 # %%
-fig5 = dm.fig5_sequence(config, best.run_dir / "model.zip")
+fig5 = analysis.fig5_sequence(config, best.run_dir / "model.zip")
 fig, axes = plt.subplots(1, 2, figsize=(10, 4.6))
 for ax, name in zip(axes, ("rrt", "ddpg"), strict=True):
     draw_layout(ax, fig5["layout"])
@@ -221,7 +224,7 @@ for ax, name in zip(axes, ("rrt", "ddpg"), strict=True):
 axes[0].set_title("Fig. 5a analogue: RRT* + pure pursuit")
 axes[1].set_title("Fig. 5b analogue: DDPG agent")
 save_figure(fig, out, "fig5_rrt_vs_ddpg")
-fig5_lengths = dm.fig5_table(fig5, config.eval_arrive_distance)
+fig5_lengths = analysis.fig5_table(fig5, config.eval_arrive_distance)
 save_table(fig5_lengths, out, "fig5_path_lengths")
 fig5_lengths
 
@@ -233,8 +236,8 @@ fig5_lengths
 # command departs (by more than 0.1 in normalised units) from what it does with no obstacle.
 
 # %%
-probe = dm.fig6_probe(config, best.run_dir / "model.zip")
-reaction = dm.reaction_times(probe)
+probe = analysis.fig6_probe(config, best.run_dir / "model.zip")
+reaction = analysis.reaction_times(probe)
 fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharex=True)
 for name, style in (("none", ":"), ("static", "-"), ("moving", "--")):
     part = probe[probe["probe"] == name]
@@ -277,7 +280,7 @@ ablation
 
 # %%
 cur_specs = [s for s in specs if s.variant == "curriculum"]
-stalls = dm.stall_analysis(config, cur_specs, driven=driven)
+stalls = analysis.stall_analysis(config, cur_specs, driven=driven)
 save_table(stalls, out, "stalls_unseen1")
 stalls
 
@@ -289,9 +292,9 @@ stalls
 # %%
 floor_seed = None
 if config.speed_floor == "test":
-    floor_seed = dm.evaluate_runs(config, cur_specs, min_speed=config.test_min_speed)
-    floor_seed["variant"] = dm.TEST_FLOOR_VARIANT
-    floor_table = dm.aggregate(
+    floor_seed = evaluate.evaluate_runs(config, cur_specs, min_speed=config.test_min_speed)
+    floor_seed["variant"] = TEST_FLOOR_VARIANT
+    floor_table = analysis.aggregate(
         pd.concat([per_seed[per_seed["variant"] == "curriculum"], floor_seed])
     )
     save_table(floor_table, out, "evaluation_test_floor")
@@ -314,12 +317,16 @@ else:
 # authors' test mode. Here we read its merged table if it has been run at this profile.
 
 # %%
-merged_dev = sweep.load_merged("ddpg_mapless", profile, "deviations", hint=True)
+merged_dev = sweep_merge.load_merged("ddpg_mapless", profile, "deviations", hint=True)
 deviations = None
 if merged_dev is not None:
-    saved = sweep.sweep_folder("ddpg_mapless", profile, "deviations") / "aggregated.csv"
-    deviations = dm.deviations_table(merged_dev, pd.read_csv(saved) if saved.exists() else None)
-    save_figure(dm.plot_deviations(deviations, dm.paper_success()), out, "deviations_sweep")
+    saved = sweep_merge.sweep_folder("ddpg_mapless", profile, "deviations") / "aggregated.csv"
+    deviations = analysis.deviations_table(
+        merged_dev, pd.read_csv(saved) if saved.exists() else None
+    )
+    save_figure(
+        figures.plot_deviations(deviations, analysis.paper_success()), out, "deviations_sweep"
+    )
     save_table(deviations, out, "deviations_sweep")
 deviations
 
@@ -332,12 +339,12 @@ deviations
 # if it has been run at this profile.
 
 # %%
-merged = sweep.load_merged("ddpg_mapless", profile, "budget", hint=True)
+merged = sweep_merge.load_merged("ddpg_mapless", profile, "budget", hint=True)
 budget = None
 if merged is not None:
-    saved = sweep.sweep_folder("ddpg_mapless", profile, "budget") / "aggregated.csv"
-    budget = dm.budget_table(merged, pd.read_csv(saved) if saved.exists() else None)
-    save_figure(dm.plot_budget_sweep(budget, dm.paper_success()), out, "budget_sweep")
+    saved = sweep_merge.sweep_folder("ddpg_mapless", profile, "budget") / "aggregated.csv"
+    budget = analysis.budget_table(merged, pd.read_csv(saved) if saved.exists() else None)
+    save_figure(figures.plot_budget_sweep(budget, analysis.paper_success()), out, "budget_sweep")
     save_table(budget, out, "budget_sweep")
 budget
 
@@ -345,7 +352,7 @@ budget
 # ## 8. One episode in unseen world 1
 
 # %%
-frames = dm.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250)
+frames = evaluate.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250)
 iio.imwrite(out / "episode_unseen1.gif", np.stack(frames[::2]), duration=200, loop=0)
 plt.imshow(frames[-1])
 plt.axis("off")
@@ -412,7 +419,7 @@ write_metrics(
     },
     headline="success_unseen1",
     ci=(success1.low, success1.high),
-    sweep_metrics=dm.sweep_rows(
+    sweep_metrics=analysis.sweep_rows(
         per_seed if floor_seed is None else pd.concat([per_seed, floor_seed])
     ),
 )

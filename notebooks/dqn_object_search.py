@@ -37,19 +37,20 @@ from pathlib import Path
 
 import pandas as pd
 
-from roughnav import papers, sweep
+from roughnav import registry, sweep_merge
 from roughnav.envs import object_search as search
 from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
-from roughnav.experiment import load_episodes, run_all
-from roughnav.papers import dqn_object_search as dq
+from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
+from roughnav.papers.dqn_object_search import analysis, evaluate, figures, train
+from roughnav.papers.dqn_object_search.config import AGENTS
 from roughnav.plotting import save_figure, use_style
 from roughnav.results import save_table, write_metrics
 
 use_style()
 out = Path(out_dir)
-paper = papers.get("dqn_object_search")
+paper = registry.get("dqn_object_search")
 facts = paper.facts()
-config = papers.resolve("dqn_object_search", profile, seeds, overrides)
+config = registry.resolve("dqn_object_search", profile, seeds, overrides)
 paper.setup_table()
 
 # %% [markdown]
@@ -140,9 +141,9 @@ pd.DataFrame(
 # Each (agent, seed) trains in its own process; a finished run is loaded, not retrained.
 
 # %%
-specs = dq.run_specs(config, out / "agents")
+specs = train.run_specs(config, out / AGENTS_DIR)
 records = run_all(specs)
-cost = dq.training_cost(records, config.total_steps)
+cost = analysis.training_cost(records, config.total_steps)
 save_table(cost, out, "training_cost")
 cost
 
@@ -155,9 +156,9 @@ cost
 
 # %%
 episodes = load_episodes(specs)
-curves = dq.training_curves(episodes, window=100)
-binned = dq.bin_curves(curves, config.total_steps)
-fig = dq.plot_training(binned)
+curves = analysis.training_curves(episodes, window=100)
+binned = analysis.bin_curves(curves, config.total_steps)
+fig = figures.plot_training(binned)
 save_figure(fig, out, "fig12_13_15_16_training")
 
 # %% [markdown]
@@ -168,9 +169,9 @@ save_figure(fig, out, "fig12_13_15_16_training")
 # disjoint from training seeds.
 
 # %%
-per_run = dq.evaluate_runs(config, specs)
+per_run = evaluate.evaluate_runs(config, specs)
 save_table(per_run, out, "table3_per_test_run")
-per_seed = dq.table3(per_run)
+per_seed = analysis.table3(per_run)
 save_table(per_seed, out, "table3_per_seed")
 per_seed
 
@@ -179,9 +180,9 @@ per_seed
 # and 100-episode tests; at another `eval_episodes` the counts scale with it):
 
 # %%
-summary = dq.table3_summary(per_seed)
+summary = analysis.table3_summary(per_seed)
 save_table(summary, out, "table3")
-gain = dq.ddqn_gain(per_seed)
+gain = analysis.ddqn_gain(per_seed)
 save_table(pd.DataFrame([gain]), out, "ddqn_minus_dqn")
 print(
     f"DDQN - DQN mean goals: {gain['diff']:+.1f} [{gain['diff_low']:+.1f}, "
@@ -197,10 +198,10 @@ summary
 
 # %%
 first_ddqn = next(s for s in specs if s.variant == "ddqn")
-trace = dq.search_trace(first_ddqn.run_dir / "model.zip", "ddqn", seed=77)
+trace = evaluate.search_trace(first_ddqn.run_dir / MODEL_FILE, "ddqn", seed=77)
 save_table(trace, out, "fig10_search_trace")
 layout = search.search_layout()
-fig = dq.plot_search(trace, layout, search.CONTROL_DT, agent="ddqn")
+fig = figures.plot_search(trace, layout, search.CONTROL_DT, agent="ddqn")
 save_figure(fig, out, "fig10_search")
 
 # %% [markdown]
@@ -211,11 +212,11 @@ save_figure(fig, out, "fig10_search")
 # back-projects their centroid with eqs. 14–16; the geometric one uses the scene's geometry.
 
 # %%
-views = dq.detector_agreement(config.detector_views, seed=3)
+views = analysis.detector_agreement(config.detector_views, seed=3)
 save_table(views, out, "detector_views")
-agreement = dq.agreement_summary(views)
+agreement = analysis.agreement_summary(views)
 save_table(agreement, out, "detector_agreement")
-fig = dq.plot_agreement(views)
+fig = figures.plot_agreement(views)
 save_figure(fig, out, "detector_agreement")
 agreement
 
@@ -228,12 +229,12 @@ agreement
 # NAME=gamma`). Here we read its merged table if it has been run at this profile.
 
 # %%
-merged = sweep.load_merged("dqn_object_search", profile, "gamma", hint=True)
+merged = sweep_merge.load_merged("dqn_object_search", profile, "gamma", hint=True)
 gamma_table, best_gamma = None, {}
 if merged is not None:
-    gamma_table = dq.gamma_table(merged)
-    best_gamma = dq.best_gamma(gamma_table)
-    fig = dq.plot_gamma_sweep(merged)
+    gamma_table = analysis.gamma_table(merged)
+    best_gamma = analysis.best_gamma(gamma_table)
+    fig = figures.plot_gamma_sweep(merged)
     save_figure(fig, out, "fig14_17_gamma_sweep")
     save_table(gamma_table, out, "gamma_sweep")
 gamma_table
@@ -246,7 +247,7 @@ source = "papers/dqn_object_search.yaml"
 reported = facts["reported"]
 scale = config.eval_episodes / 100  # the paper's counts are per 100 episodes
 rows = []
-for agent in dq.AGENTS:
+for agent in AGENTS:
     part = per_seed[per_seed["variant"] == agent]
     rows.append((f"{agent.upper()} mean goals per {config.eval_episodes}-episode test",
                  reported[f"goals_{agent}_mean"]["value"] * scale,
@@ -254,7 +255,7 @@ for agent in dq.AGENTS:
 numbers = paper_vs_ours(rows, tolerance=0.15, source=source)  # paper x eval_episodes / 100
 collision = {
     agent: interval_estimate(per_seed.loc[per_seed["variant"] == agent, "collision_rate"])
-    for agent in dq.AGENTS
+    for agent in AGENTS
 }
 claim_rows = [
     (
@@ -267,7 +268,7 @@ claim_rows = [
         "collision-free navigation (Sec. 4); our bar: CI of the collision rate per episode "
         "below 0.05 for both agents",
         "no collisions reported",
-        ", ".join(f"{a.upper()} {collision[a]}" for a in dq.AGENTS),
+        ", ".join(f"{a.upper()} {collision[a]}" for a in AGENTS),
         all(c.high < 0.05 for c in collision.values()),
     ),
 ]
@@ -300,7 +301,7 @@ write_metrics(
     },
     headline="goals_ddqn",
     ci=(ddqn_goals.low, ddqn_goals.high),
-    sweep_metrics=dq.sweep_rows(per_seed, binned),
+    sweep_metrics=analysis.sweep_rows(per_seed, binned),
 )
 verdicts
 
@@ -311,5 +312,5 @@ verdicts
 #    agents still learn from +500 / +100 / −100 alone in this budget?
 # 2. Replace R_d = 2^(D_c/D_g) by the paper's case description, 2^(D_g/D_c) clipped at 8:
 #    does the agent approach the can faster?
-# 3. Train with the pixel detector (`dq.make_env(0.0, detector="pixel")`): what does it cost
+# 3. Train with the pixel detector (`train.make_env(0.0, detector="pixel")`): what does it cost
 #    per step, and does the policy change?

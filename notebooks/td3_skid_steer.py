@@ -39,19 +39,20 @@ from pathlib import Path
 import pandas as pd
 from IPython.display import display
 
-from roughnav import papers, sweep
+from roughnav import registry, sweep_merge
 from roughnav.envs import skid_steer as ss
 from roughnav.evaluation import Estimate, claims_table, interval_estimate, paper_vs_ours
-from roughnav.experiment import load_episodes, run_all
-from roughnav.papers import td3_skid_steer as td
+from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
+from roughnav.papers.td3_skid_steer import analysis, evaluate, figures, train
+from roughnav.papers.td3_skid_steer.config import WORLDS, variant_name
 from roughnav.plotting import save_figure, use_style
 from roughnav.results import save_table, write_metrics
 
 use_style()
 out = Path(out_dir)
-paper = papers.get("td3_skid_steer")
+paper = registry.get("td3_skid_steer")
 facts = paper.facts()
-config = papers.resolve("td3_skid_steer", profile, seeds, overrides)
+config = registry.resolve("td3_skid_steer", profile, seeds, overrides)
 paper.setup_table()
 
 # %% [markdown]
@@ -144,7 +145,7 @@ info = pd.DataFrame(
             "partition walls (narrow passages)": i.partitions,
             "floor the robot's centre may use": round(i.free_share, 3),
         }
-        for i in (ss.world_info(w) for w in td.WORLDS)
+        for i in (ss.world_info(w) for w in WORLDS)
     ]
 )
 save_table(info, out, "environments")
@@ -160,8 +161,8 @@ info
 # settling, and fit χ, e and y_ICRv by least squares (`estimate_icr_parameters`).
 
 # %%
-icr = td.icr_log(physics_hz=config.physics_hz)
-icr_model, icr_table = td.icr_fit(icr)
+icr = analysis.icr_log(physics_hz=config.physics_hz)
+icr_model, icr_table = analysis.icr_fit(icr)
 save_table(icr_table, out, "icr_per_command")
 icr_summary = pd.DataFrame(
     [
@@ -190,7 +191,7 @@ icr_table.round(3)
 # one env step costs. This profile trains at the `physics_hz` printed below.
 
 # %%
-rates = td.physics_rate_check()
+rates = analysis.physics_rate_check()
 save_table(rates, out, "physics_rate_check")
 for r in rates.to_dict("records")[1:]:
     print(f"{r['physics_hz']:g} Hz: yaw rate within {r['yaw rate: max rel. diff']:.1%} of "
@@ -209,7 +210,7 @@ rates.round(3)
 # retrained.
 
 # %%
-specs = td.run_specs(config, out / "agents")
+specs = train.run_specs(config, out / AGENTS_DIR)
 records = run_all(specs)
 cost = pd.DataFrame(
     [
@@ -234,28 +235,28 @@ cost
 # min–max band over seeds.
 
 # %%
-q_stats = td.load_q_stats(specs)
-binned_q = td.bin_series(q_stats, ("q_avg", "q_max", "loss"), config.total_steps)
-husky_variants = [td.variant_name(w, "husky") for w in config.train_worlds]
+q_stats = analysis.load_q_stats(specs)
+binned_q = analysis.bin_series(q_stats, ("q_avg", "q_max", "loss"), config.total_steps)
+husky_variants = [variant_name(w, "husky") for w in config.train_worlds]
 # the model tested everywhere: the paper's (trained in B), else the first one trained
 transfer_variant = "husky_B" if "B" in config.train_worlds else husky_variants[0]
-fig = td.plot_q_stats(binned_q, husky_variants)
+fig = figures.plot_q_stats(binned_q, husky_variants)
 save_figure(fig, out, "fig6_7_8_q_stats")
 
 # %% [markdown]
 # ## 5. Table I analogue
 #
-# "Converged" by a stated rule (`td.converged`): between the fourth and the last fifth of
-# training the average Q moves by at most 10 % and the critic loss does not rise by more than
-# 10 %. Q values depend on γ and the reward scale, so ours (γ = 0.97) are not on the paper's
+# "Converged" by a stated rule (`analysis.converged`): between the fourth and the last fifth
+# of training the average Q moves by at most 10 % and the critic loss does not rise by more
+# than 10 %. Q values depend on γ and the reward scale, so ours (γ = 0.97) are not on the paper's
 # scale (Cimurs' γ); the verdict column is what compares. Where `n_steps` > 1 (quick) the
 # targets behind Qavg, Qmax and the loss are n-step returns: the same values in expectation,
 # but each sums n sampled rewards, and those of exploratory actions are not corrected for.
 
 # %%
-t1_runs = td.table1(q_stats, records)
+t1_runs = analysis.table1(q_stats, records)
 save_table(t1_runs, out, "table1_per_run")
-t1 = td.table1_summary(t1_runs, facts["reported"])
+t1 = analysis.table1_summary(t1_runs, facts["reported"])
 save_table(t1, out, "table1")
 t1
 
@@ -268,9 +269,9 @@ t1
 
 # %%
 episodes = load_episodes(specs)
-curves = td.training_curves(episodes, config.total_steps)
+curves = analysis.training_curves(episodes, config.total_steps)
 save_table(curves, out, "training_curves")
-fig = td.plot_robot_comparison(curves, binned_q)
+fig = figures.plot_robot_comparison(curves, binned_q)
 save_figure(fig, out, "husky_vs_diffdrive_training")
 
 # %% [markdown]
@@ -281,9 +282,9 @@ save_figure(fig, out, "husky_vs_diffdrive_training")
 # curriculum. A time-out is 500 steps.
 
 # %%
-per_seed = td.evaluate_runs(config, specs)
+per_seed = evaluate.evaluate_runs(config, specs)
 save_table(per_seed, out, "test_per_seed")
-test = td.aggregate(per_seed)
+test = analysis.aggregate(per_seed)
 save_table(test, out, "test")
 test
 
@@ -291,12 +292,12 @@ test
 # ### Figs. 9–11 analogues: test trajectories of the model trained in B
 
 # %%
-b_model = next(s for s in specs if s.variant == transfer_variant).run_dir / "model.zip"
+b_model = next(s for s in specs if s.variant == transfer_variant).run_dir / MODEL_FILE
 sigma = (config.goal_sigma_start, config.goal_sigma_end)
-traj = td.sample_trajectories(
+traj = evaluate.sample_trajectories(
     b_model, n=8, seed=777, physics_hz=config.physics_hz, goal_sigma=sigma
 )
-fig = td.plot_trajectories(traj)
+fig = figures.plot_trajectories(traj)
 save_figure(fig, out, "fig9_10_11_trajectories")
 
 # %% [markdown]
@@ -312,7 +313,7 @@ near = test[["variant", "world", "near_goal_s", "near_goal_s_ci", "near_goal_exc
              "near_goal_excess_s_ci", "time_s"]]  # fmt: skip
 save_table(near, out, "pause_near_goal")
 episodes_b = pd.concat([t.assign(world=w) for w, t in traj.items()], ignore_index=True)
-fig = td.plot_near_goal(episodes_b)
+fig = figures.plot_near_goal(episodes_b)
 save_figure(fig, out, "pause_near_goal")
 near
 
@@ -325,11 +326,11 @@ near
 # training in one world; here we read the merged table when it exists at this profile.
 
 # %%
-merged = sweep.load_merged("td3_skid_steer", profile, "envs", hint=True)
+merged = sweep_merge.load_merged("td3_skid_steer", profile, "envs", hint=True)
 env_sweep = None
 if merged is not None:
-    env_sweep = td.sweep_table(merged)
-    fig = td.plot_env_sweep(merged)
+    env_sweep = analysis.sweep_table(merged)
+    fig = figures.plot_env_sweep(merged)
     save_figure(fig, out, "fig6_7_8_env_sweep")
     save_table(env_sweep, out, "env_sweep_table1")
 env_sweep
@@ -349,7 +350,7 @@ def estimate(variant: str, world: str, metric: str):
 # Table I per run, for every environment trained in here or, failing that, in the sweep
 t1_all = t1_runs
 if merged is not None:
-    from_sweep = td.sweep_table1_runs(merged)
+    from_sweep = analysis.sweep_table1_runs(merged)
     t1_all = pd.concat([t1_runs, from_sweep[~from_sweep["world"].isin(t1_runs["world"])]])
 conv = t1_all.groupby("world")["converged"].mean().to_dict()
 claim_rows = []
@@ -366,7 +367,7 @@ for world, share in sorted(conv.items()):
         )
     )
 transfer = {w: (estimate(transfer_variant, w, "success"),
-                estimate(transfer_variant, w, "collision")) for w in td.WORLDS}  # fmt: skip
+                estimate(transfer_variant, w, "collision")) for w in WORLDS}  # fmt: skip
 if transfer_variant == "husky_B":
     claim_rows.append(
         (
@@ -423,8 +424,8 @@ extra_metrics = (
 write_metrics(
     out,
     {
-        **{f"success_{w}": transfer[w][0].value for w in td.WORLDS},
-        **{f"collision_{w}": transfer[w][1].value for w in td.WORLDS},
+        **{f"success_{w}": transfer[w][0].value for w in WORLDS},
+        **{f"collision_{w}": transfer[w][1].value for w in WORLDS},
         "chi": icr_model.chi,
         "e": icr_model.e,
         "near_goal_excess_s": excess.value,
@@ -432,7 +433,7 @@ write_metrics(
     },
     headline="success_B",
     ci=(success_b.low, success_b.high),
-    sweep_metrics=td.sweep_rows(per_seed, t1_runs, binned_q),
+    sweep_metrics=analysis.sweep_rows(per_seed, t1_runs, binned_q),
 )
 verdicts
 

@@ -2,19 +2,29 @@
 
 Bad parameters are reported in one line naming the parameter and the allowed values, with exit
 code 2, before any work starts and before anything is written.
+
+Each command imports the modules it runs inside its own function: they bring torch, pandas,
+matplotlib, papermill or pybullet, and only the command that needs them should pay for
+loading them, so that ``roughnav --help`` and bad input answer in well under a second.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
+import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import yaml
+from tabulate import tabulate
 
+from roughnav import registry
 from roughnav.config import PROFILES, ParameterError
+from roughnav.envs import register_envs
+from roughnav.paths import RESULTS_DIR
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -134,12 +144,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_list() -> int:
-    from tabulate import tabulate
-
-    from roughnav import papers, runner
+    from roughnav import runner  # heavy (papermill): see the module docstring
 
     rows = []
-    for paper in papers.REGISTRY.values():
+    for paper in registry.REGISTRY.values():
         states = []
         for profile in PROFILES:
             job = runner.plan([paper.paper_id], profile)[0]
@@ -157,9 +165,7 @@ def cmd_list() -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from tabulate import tabulate
-
-    from roughnav import runner
+    from roughnav import runner  # heavy (papermill): see the module docstring
 
     overrides = dict(args.param)
     kwargs = {"results_dir": args.results_dir} if args.results_dir else {}
@@ -173,19 +179,16 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from tabulate import tabulate
-
-    from roughnav import papers, sweep
-    from roughnav.paths import RESULTS_DIR
+    from roughnav import sweep  # heavy (papermill): see the module docstring
 
     results_dir = args.results_dir or RESULTS_DIR
     if args.merge_only:
         if args.name is None:
             raise ParameterError("name", "--merge-only needs the --name of a sweep that has run")
-        paper = papers.get(args.paper)
+        paper = registry.get(args.paper)
         entry = sweep.file_sweeps(args.file or sweep.sweep_file(args.paper)).get(args.name, {})
         profile = args.profile or entry.get("profile", "quick")
-        _report_merge(*sweep.write_merged(paper, profile, args.name, results_dir))
+        _report_merge(*_merge(paper, profile, args.name, results_dir))
         return 0
     definition, options = sweep.resolve(
         args.paper,
@@ -209,11 +212,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(tabulate(sweep.summary_rows(outcomes), headers="keys"))
     for line in sweep.failure_lines(outcomes):
         print(line)
-    merged, written = sweep.write_merged(
-        definition.paper, definition.profile, definition.name, results_dir
-    )
-    _report_merge(merged, written)
+    _report_merge(*_merge(definition.paper, definition.profile, definition.name, results_dir))
     return 1 if any(o.status == "failed" for o in outcomes) else 0
+
+
+def _merge(
+    paper: registry.Paper, profile: str, name: str, results_dir: Path
+) -> tuple[pd.DataFrame, list[Path]]:
+    from roughnav import sweep_merge  # heavy (pandas, matplotlib, rliable): see the docstring
+
+    return sweep_merge.write_merged(paper, profile, name, results_dir)
 
 
 def _report_merge(merged: pd.DataFrame, written: list[Path]) -> None:
@@ -222,12 +230,7 @@ def _report_merge(merged: pd.DataFrame, written: list[Path]) -> None:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    import importlib
-    import json
-
-    from roughnav import papers
-
-    paper = papers.get(args.paper)
+    paper = registry.get(args.paper)
     if args.profile not in PROFILES:
         raise ParameterError(
             "profile", f"unknown profile {args.profile!r}; allowed: {', '.join(PROFILES)}"
@@ -237,7 +240,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise ParameterError("seed", f"must be a non-negative integer, got {args.seed}")
     if paper.evaluator is None:
-        with_eval = [p.paper_id for p in papers.REGISTRY.values() if p.evaluator]
+        with_eval = [p.paper_id for p in registry.REGISTRY.values() if p.evaluator]
         raise ParameterError("paper", f"{args.paper} has no evaluator; allowed: {with_eval}")
     module, name = paper.evaluator.split(":")
     evaluate = getattr(importlib.import_module(module), name)
@@ -245,29 +248,26 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result, indent=2))
     else:
-        from tabulate import tabulate
-
         rows = [{"agent": k, **v} for k, v in result["per_seed"].items()]
         print(tabulate(rows, headers="keys", floatfmt=".3g"))
     return 0
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    import roughnav
-    from roughnav import bench
+    from roughnav import bench  # heavy (pybullet, matplotlib): see the module docstring
 
     if args.steps <= 0:
         raise ParameterError("steps", f"must be a positive number, got {args.steps}")
     for env_id in args.envs or []:
-        if env_id not in roughnav.ENV_IDS:
-            allowed = ", ".join(roughnav.ENV_IDS)
+        if env_id not in register_envs():
+            allowed = ", ".join(register_envs())
             raise ParameterError("envs", f"unknown env {env_id!r}; allowed: {allowed}")
     bench.run(steps=args.steps, env_ids=args.envs)
     return 0
 
 
 def cmd_check_notebooks() -> int:
-    from roughnav import notebooks
+    from roughnav import notebooks  # jupytext and nbformat: see the module docstring
 
     problems = notebooks.check()
     for p in problems:
@@ -276,7 +276,7 @@ def cmd_check_notebooks() -> int:
 
 
 def cmd_sync_notebooks() -> int:
-    from roughnav import notebooks
+    from roughnav import notebooks  # jupytext and nbformat: see the module docstring
 
     for path in notebooks.sync():
         print(f"wrote {path}")

@@ -13,10 +13,17 @@ are applied on top and validated here, before any work starts.
 from __future__ import annotations
 
 import dataclasses
+import json
 import types
 import typing
 from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar, Self
+
+import yaml
+
+from roughnav.paths import NOTEBOOKS_DIR, PAPER_FACTS_DIR
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -209,7 +216,7 @@ class PaperConfig:
     def table(self) -> pd.DataFrame:
         """This configuration as the table a notebook shows: name, value, help, source, and
         whether profiles may change it."""
-        import pandas as pd
+        import pandas as pd  # heavy: only here, so that importing a config stays cheap
 
         values = [getattr(self, name) for name in self.field_names()]
         return pd.DataFrame(self.describe()).assign(value=values)[
@@ -221,6 +228,96 @@ class PaperConfig:
         return {
             k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()
         }
+
+
+@dataclass(frozen=True)
+class TrainParams:
+    """Base of every paper's run parameters: a frozen dataclass, saved to ``train.json`` by
+    :func:`params_to_json` and read back by :func:`load_params` (never by string keys).
+
+    ``total_steps`` is what the progress bar counts (environment steps, or any unit of work
+    the trainer reports through :class:`Progress`).
+    """
+
+    total_steps: int
+
+
+def params_to_json(params: TrainParams) -> dict[str, Any]:
+    """The parameters as plain JSON values, tuples as lists."""
+    return json.loads(json.dumps(dataclasses.asdict(params)))
+
+
+def _coerce_json(annotation: Any, value: Any) -> Any:
+    """JSON lists back into the tuples a field's annotation declares (nested too)."""
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        for option in typing.get_args(annotation):
+            if option is type(None) and value is None:
+                return None
+        options = [o for o in typing.get_args(annotation) if o is not type(None)]
+        return _coerce_json(options[0], value) if len(options) == 1 else value
+    if origin is tuple and isinstance(value, list | tuple):
+        args = typing.get_args(annotation)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce_json(args[0], v) for v in value)
+        if args:
+            return tuple(_coerce_json(a, v) for a, v in zip(args, value, strict=True))
+        return tuple(value)
+    return value
+
+
+def params_from_json(cls: type[TrainParams], data: Mapping[str, Any]) -> TrainParams:
+    """``cls`` from its JSON record; a missing or unknown key is an error, not a default."""
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    missing, unknown = names - set(data), set(data) - names
+    if missing or unknown:
+        raise ValueError(
+            f"{cls.__name__}: recorded parameters do not match the class "
+            f"(missing: {sorted(missing)}, unknown: {sorted(unknown)}); retrain the run"
+        )
+    return cls(**{name: _coerce_json(hints[name], data[name]) for name in names})
+
+
+@dataclass(frozen=True)
+class Paper:
+    """One notebook of the book: its id, config class, and where its files live."""
+
+    paper_id: str
+    title: str
+    config: type[PaperConfig]
+    evaluator: str | None = None
+    """``"module:function"`` behind ``roughnav evaluate <paper_id>``, if the paper has one."""
+    sweep_plotter: str | None = None
+    """``"module:function"`` drawing a sweep's figures, called as ``fn(merged, aggregated,
+    out_dir) -> list[Path]`` (see :func:`roughnav.sweep_merge.write_merged`); without one a sweep
+    gets the generic figure of :func:`roughnav.sweep_merge.plot_sweep`."""
+
+    @property
+    def notebook(self) -> Path:
+        return NOTEBOOKS_DIR / f"{self.paper_id}.ipynb"
+
+    @property
+    def pair(self) -> Path:
+        return NOTEBOOKS_DIR / f"{self.paper_id}.py"
+
+    @property
+    def facts_file(self) -> Path:
+        return PAPER_FACTS_DIR / f"{self.paper_id}.yaml"
+
+    def setup_table(self) -> pd.DataFrame:
+        """The setup as the paper states it (``setup`` in its facts file), with sources."""
+        import pandas as pd  # heavy: only here, so that importing a config stays cheap
+
+        setup = self.facts()["setup"]
+        return pd.DataFrame(
+            [{"fact": k, "value": v["value"], "source": v["source"]} for k, v in setup.items()]
+        )
+
+    def facts(self) -> dict[str, Any]:
+        """The paper's citation, setup and reported numbers from ``papers/<paper_id>.yaml``."""
+        with self.facts_file.open() as fh:
+            return yaml.safe_load(fh)
 
 
 def _list(values: tuple[Any, ...] | list[Any]) -> str:

@@ -17,7 +17,7 @@ def resolve_device(name: str) -> str:
         raise ParameterError("device", f"unknown device {name!r}; allowed: {', '.join(DEVICES)}")
     if name == "cpu":
         return "cpu"
-    import torch
+    import torch  # heavy: a device is checked before any work, torch loads only for auto/cuda
 
     if torch.cuda.is_available():
         return "cuda"

@@ -1,4 +1,5 @@
-"""Aggregates across seeds with confidence intervals: IQM and means, stratified bootstrap.
+"""Aggregates across seeds with confidence intervals (IQM and means, stratified bootstrap):
+:func:`aggregate` is the book's one aggregator; and the front of ``roughnav evaluate``.
 
 This wraps rliable (Agarwal et al., NeurIPS 2021, "Deep RL at the Edge of the Statistical
 Precipice"): scores are arranged as ``(n_runs, n_tasks)`` and resampled over runs within each
@@ -8,14 +9,23 @@ task, and the confidence interval is the percentile interval of the bootstrap di
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from pathlib import Path
+from typing import Literal
 
 import numpy as np
+import pandas as pd
+from rliable import library as rly
+from rliable import metrics
 
-if TYPE_CHECKING:
-    import pandas as pd
+from roughnav import paths
+from roughnav.config import ParameterError
+from roughnav.paths import AGENTS_DIR, MODEL_FILE
+
+SEED = "seed"
+STATS = ("iqm", "ci_low", "ci_high", "n_seeds")
+"""The columns :func:`aggregate` adds: the IQM over seeds, its CI's ends, and the seeds."""
 
 Metric = Literal["iqm", "mean", "median"]
 
@@ -45,9 +55,6 @@ def interval_estimate(
     With a single run the interval collapses to the point: there is nothing to resample, and
     the table says so by showing n_runs = 1.
     """
-    from rliable import library as rly
-    from rliable import metrics
-
     funcs = {
         "iqm": metrics.aggregate_iqm,
         "mean": metrics.aggregate_mean,
@@ -122,34 +129,19 @@ def difference_estimate(
     return Estimate(point, float(low), float(high), n)
 
 
-def deterministic_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
-    """The deterministic action of an SB3 model as a plain function of the observation."""
-
-    def act(obs: np.ndarray) -> np.ndarray:
-        action, _ = model.predict(obs, deterministic=True)
-        return action
-
-    return act
-
-
-def trained_params(model_path: Any) -> dict[str, Any]:
-    """The training parameters recorded beside a saved model (its run's train.json), so that
-    an agent is evaluated on the robot and world it was trained for.
-
-    Raises:
-        ParameterError: (``profile``) when no train.json lies beside the model.
-    """
-    import json
-    from pathlib import Path
-
-    from roughnav.config import ParameterError
-    from roughnav.experiment import TRAIN_RECORD
-
-    record = Path(model_path).parent / TRAIN_RECORD
-    if not record.exists():
-        raise ParameterError("profile", f"{model_path} has no {TRAIN_RECORD} beside it; "
-                             "run the notebook to train and record it")  # fmt: skip
-    return json.loads(record.read_text())["params"]
+def aggregate(tidy: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
+    """The book's one aggregator. ``tidy`` has one row per (seed, group..., metric) with its
+    ``value``; per combination of every column but ``seed`` and ``value``: the IQM over seeds
+    and its stratified-bootstrap confidence interval (:func:`interval_estimate`), as the
+    columns of :data:`STATS`."""
+    keys = [c for c in tidy.columns if c not in (SEED, "value")]
+    rows = []
+    for key, group in tidy.groupby(keys, sort=False, dropna=False):
+        estimate = interval_estimate(group["value"].to_numpy(dtype=float), confidence=confidence)
+        stats = (estimate.value, estimate.low, estimate.high, estimate.n_runs)
+        key = key if isinstance(key, tuple) else (key,)
+        rows.append({**dict(zip(keys, key, strict=True)), **dict(zip(STATS, stats, strict=True))})
+    return pd.DataFrame(rows, columns=[*keys, *STATS])
 
 
 def aggregate_seeds(
@@ -161,21 +153,23 @@ def aggregate_seeds(
     """Per group of ``by``: the IQM over seeds of every metric with its 95 % stratified-
     bootstrap CI as ``"[low, high]"`` in ``<metric>_ci`` (NaN and ``"n/a"`` where no seed has
     a value, e.g. no time to goal without a goal reached), ``seeds``, and with ``count`` =
-    (name, column) that column's first value under ``name`` (e.g. targets per seed)."""
-    import pandas as pd
-
+    (name, column) that column's first value under ``name`` (e.g. targets per seed). The
+    numbers are :func:`aggregate`'s of the table in tidy form."""
+    tidy = per_seed.melt(id_vars=[*by, SEED], value_vars=list(metrics), var_name="metric")
+    stats = aggregate(tidy.dropna(subset=["value"]))
+    found = {tuple(r[[*by, "metric"]]): r for _, r in stats.iterrows()}
     rows = []
     for key, group in per_seed.groupby(list(by), sort=False):
-        row = dict(zip(by, key if isinstance(key, tuple) else (key,), strict=True))
+        key = key if isinstance(key, tuple) else (key,)
+        row = dict(zip(by, key, strict=True))
         for metric in metrics:
-            values = group[metric].dropna().to_numpy()
-            if len(values) == 0:
+            est = found.get((*key, metric))
+            if est is None:
                 row[metric], row[f"{metric}_ci"] = float("nan"), "n/a"
                 continue
-            est = interval_estimate(values, metric="iqm")
-            row[metric] = est.value
-            row[f"{metric}_ci"] = f"[{est.low:.3g}, {est.high:.3g}]"
-        row["seeds"] = group["seed"].nunique()
+            row[metric] = est["iqm"]
+            row[f"{metric}_ci"] = f"[{est['ci_low']:.3g}, {est['ci_high']:.3g}]"
+        row["seeds"] = group[SEED].nunique()
         if count is not None:
             row[count[0]] = int(group[count[1]].iloc[0])
         rows.append(row)
@@ -204,7 +198,6 @@ def paper_vs_ours(
     rows: list[tuple[str, float, Estimate]], tolerance: float, source: str
 ) -> pd.DataFrame:
     """The paper's numbers beside ours with CIs and a computed verdict, one row per metric."""
-    import pandas as pd
 
     return pd.DataFrame(
         [
@@ -228,7 +221,6 @@ def claims_table(rows: list[tuple[str, str, str, bool]], source: str) -> pd.Data
 
     ``holds`` must be computed from our numbers; the verdict follows from it.
     """
-    import pandas as pd
 
     return pd.DataFrame(
         [
@@ -242,3 +234,31 @@ def claims_table(rows: list[tuple[str, str, str, bool]], source: str) -> pd.Data
             for claim, paper, ours, holds in rows
         ]
     )
+
+
+def saved_runs(
+    paper_id: str,
+    profile: str,
+    agent: str,
+    allowed_agents: Sequence[str],
+    env: str,
+    allowed_envs: Sequence[str],
+    results_dir: Path | None = None,
+) -> list[Path]:
+    """The front of every ``roughnav evaluate <paper_id>``: check ``agent`` and ``env``, then
+    the run folders (``agents/<agent>/seed<k>``) of every saved seed of ``agent`` under
+    ``results_dir`` (default: ``roughnav.paths.RESULTS_DIR`` as it is at the call).
+
+    Raises:
+        ParameterError: naming ``agent``, ``env`` or ``profile`` (no saved agents) with what
+            is allowed.
+    """
+    if agent not in allowed_agents:
+        raise ParameterError("agent", f"unknown {agent!r}; allowed: {', '.join(allowed_agents)}")
+    if env not in allowed_envs:
+        raise ParameterError("env", f"unknown {env!r}; allowed: {', '.join(allowed_envs)}")
+    folder = (results_dir or paths.RESULTS_DIR) / paper_id / profile / AGENTS_DIR / agent
+    runs = sorted(m.parent for m in folder.glob(f"seed*/{MODEL_FILE}"))
+    if not runs:
+        raise ParameterError("profile", f"no saved agents in {folder}; run the notebook first")
+    return runs

@@ -1,110 +1,205 @@
-"""Train -> checkpoint -> evaluate, cached and resumable, with seeds run in parallel.
+"""Runs with named artifacts and stages, cached, scheduled on a process pool.
 
-A training run is identified by a :class:`RunSpec` (what to train, with which parameters and
-seed). Its folder holds ``model.zip``, ``episodes.csv`` (one row per training episode) and
-``train.json`` (the spec, its hash, the sha256 of every simulation and learning source the
-run imported, wall time); a run whose ``train.json`` matches its spec and whose recorded
-sources are unchanged is loaded instead of trained again, so re-running a notebook cell or
-an interrupted notebook resumes where it stopped. Runs are executed in worker processes (one
-torch thread each, terminated if the parent dies) and a single progress bar in the parent
-counts their environment steps. ``ROUGHNAV_PROCESSES`` and
-``ROUGHNAV_TORCH_THREADS`` set how many workers and how many torch threads each (a sweep sets
-them so that its points, run side by side, do not oversubscribe the CPUs).
+A run is a :class:`RunSpec`: what to train or fit (``trainer``), its typed parameters (a frozen
+:class:`TrainParams` dataclass), its seed, the runs whose artifacts it needs (``needs``: a
+predictor fitted on collected data, then a planner using it) and the files it produces
+(``artifacts``). Its folder holds those artifacts and ``train.json``: the parameters, the
+spec's hash, the sha256 of every artifact and of **every roughnav source the run imported**
+(trainer module included), and the wall time. A run is reused, not run again, while its spec,
+its artifacts, its recorded sources and the runs it needs are all unchanged, so editing a
+helper the trainer calls retrains, and editing a figure does not.
+
+Runs execute in fresh spawned worker processes of a :class:`~concurrent.futures.ProcessPoolExecutor`
+(one run a process, so a run's imported sources are its own; terminated if the parent dies;
+not daemonic, so a run may start its own worker processes, as an asynchronous learner does).
+A run declares how many processes it occupies (``workers``) and the scheduler keeps the sum
+within ``processes``. One progress bar in the parent counts every run's environment steps
+through a shared counter, which a run hands on to its own workers (:class:`Progress`).
+``ROUGHNAV_PROCESSES`` and ``ROUGHNAV_TORCH_THREADS`` set the pool size and the torch threads
+of each worker (a sweep sets them so that its points do not oversubscribe the CPUs).
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
-import inspect
+import importlib
 import json
 import multiprocessing as mp
 import os
 import shutil
+import signal
 import sys
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import torch
+from tqdm.auto import tqdm
 
-from roughnav.paths import PACKAGE_DIR
+from roughnav.config import TrainParams, params_from_json, params_to_json
+from roughnav.paths import AGENTS_DIR, EPISODES_FILE, MODEL_FILE, PACKAGE_DIR, TRAIN_RECORD
 from roughnav.records import remove_stale_temporaries, sha256_file
 
-TRAIN_RECORD = "train.json"
-EPISODES_FILE = "episodes.csv"
-MODEL_FILE = "model.zip"
+EVAL_SEED_OFFSET = 10_000
+"""Evaluation seeds are the training seed plus this, so every test start and goal is fresh."""
+
+
+# -- progress --------------------------------------------------------------------------------
+
+
+class Progress:
+    """A run's progress: ``progress(n)`` adds ``n`` steps to the parent's bar.
+
+    It wraps a shared counter, so it can be handed to the processes a run starts itself (pass
+    it as an argument of ``Process``); outside a pool it only counts locally.
+    """
+
+    def __init__(self, counter: Any = None) -> None:
+        self.counter = counter
+        self.local = 0
+
+    def __call__(self, n: int) -> None:
+        self.local += n
+        if self.counter is not None:
+            with self.counter.get_lock():
+                self.counter.value += n
+
+
+# -- runs ------------------------------------------------------------------------------------
+
+
+Trainer = Callable[["RunSpec", Path, Progress], dict[str, Any]]
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One training run: a name (``variant``), its seed, its parameters, and where it lives.
+    """One run: a name (``variant``), its seed, its typed parameters, and where it lives.
 
-    ``trainer`` is an importable ``"module:function"`` called in the worker as
-    ``trainer(spec, out_dir, progress)``; it must save ``model.zip`` and ``episodes.csv`` into
-    ``out_dir`` (a temporary folder renamed to ``spec.run_dir`` when it returns), call
-    ``progress(n)`` as it takes environment steps, and return a JSON-able summary.
+    ``trainer`` is an importable ``"module:function"`` called in a worker process as
+    ``trainer(spec, out_dir, progress)``; it writes every name in ``artifacts`` into
+    ``out_dir`` (a temporary folder renamed to ``spec.run_dir`` when it returns), calls
+    ``progress(n)`` as it works, and returns a JSON-able summary. ``needs`` are runs whose
+    artifacts it reads (``spec.needs[i].artifact(name)``): they run first, and retraining one
+    of them makes this run stale. ``workers`` is how many processes the run occupies while it
+    runs (itself and the workers it starts).
     """
 
     variant: str
     seed: int
-    params: Mapping[str, Any]
+    params: TrainParams
     root: Path
     trainer: str
+    artifacts: tuple[str, ...] = (MODEL_FILE, EPISODES_FILE)
+    needs: tuple[RunSpec, ...] = ()
+    workers: int = 1
 
     @property
     def run_dir(self) -> Path:
         return self.root / self.variant / f"seed{self.seed}"
 
+    @property
+    def key(self) -> str:
+        """``<variant>/seed<k>``: the run's name within its root."""
+        return f"{self.variant}/seed{self.seed}"
+
+    def artifact(self, name: str) -> Path:
+        """Where this run's artifact ``name`` lives once the run is done."""
+        if name not in self.artifacts:
+            raise KeyError(f"{self.variant}: no artifact {name!r}; it has {self.artifacts}")
+        return self.run_dir / name
+
     def spec_hash(self) -> str:
-        """Fingerprint of what the run is: its parameters and seed, the trainer and the
-        trainer's source. The code it ran is recorded beside it (:func:`training_code`)."""
+        """Fingerprint of what the run is: variant, seed, parameters and their class, trainer,
+        artifacts and the hashes of the runs it needs. The code it ran is recorded beside it
+        (:func:`imported_sources`) and checked by :meth:`is_done`."""
+        kind = type(self.params)
         payload = {
             "variant": self.variant,
             "seed": self.seed,
-            "params": dict(self.params),
+            "params": params_to_json(self.params),
+            "params_class": f"{kind.__module__}:{kind.__qualname__}",
             "trainer": self.trainer,
-            "trainer_source": inspect.getsource(_resolve(self.trainer)),
+            "artifacts": list(self.artifacts),
+            "needs": [n.spec_hash() for n in self.needs],
         }
         text = json.dumps(payload, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
-    def is_done(self) -> bool:
-        """Whether the run's folder holds a model trained by this spec with the code as it is
-        now: every source file recorded in ``train.json`` still has its recorded sha256."""
+    def record(self) -> dict[str, Any] | None:
+        """This run's ``train.json``, or None where there is none (or it is unreadable)."""
         try:
-            record = json.loads((self.run_dir / TRAIN_RECORD).read_text())
+            return json.loads((self.run_dir / TRAIN_RECORD).read_text())
         except (OSError, ValueError):
+            return None
+
+    def is_done(self) -> bool:
+        """Whether the folder holds this spec's artifacts, made by the code as it is now from
+        the runs it needs as they are now."""
+        record = self.record()
+        if record is None or record.get("spec_hash") != self.spec_hash():
             return False
-        if record.get("spec_hash") != self.spec_hash():
+        digests = record.get("artifacts")
+        if not isinstance(digests, dict) or set(digests) != set(self.artifacts):
             return False
-        if not (self.run_dir / MODEL_FILE).exists():
+        if any(sha256_file(self.run_dir / name) != d for name, d in digests.items()):
             return False
         code = record.get("code")
-        return isinstance(code, dict) and bool(code) and code == code_digests(code)
+        if not (isinstance(code, dict) and code and code == code_digests(code)):
+            return False
+        inputs = record.get("needs", {})
+        for need in self.needs:
+            upstream = need.record()
+            if not need.is_done() or upstream is None:
+                return False
+            if inputs.get(need.key, {}).get("artifacts") != upstream["artifacts"]:
+                return False
+        return True
 
 
-TRAINING_PACKAGES = ("sim", "envs", "agents")
-"""roughnav's subpackages whose sources a trained agent depends on, with experiment.py."""
+__all__ = [
+    "AGENTS_DIR",
+    "EPISODES_FILE",
+    "EVAL_SEED_OFFSET",
+    "MODEL_FILE",
+    "TRAIN_RECORD",
+    "Progress",
+    "RunSpec",
+    "TrainParams",
+    "load_episodes",
+    "load_params",
+    "parallel_map",
+    "run_all",
+]
 
 
-def training_code() -> dict[str, str]:
-    """sha256 of every roughnav source under :data:`TRAINING_PACKAGES` (and experiment.py) that
-    this process has imported, by path relative to the package: what a training run recorded
-    after it finished has actually run. Adding or editing a module a trainer never imports
-    (another paper's env, say) leaves its agents up to date."""
+def load_params(run_dir: Path, cls: type[TrainParams]) -> TrainParams:
+    """The typed parameters a run was made with, from its ``train.json``: the one reader.
+
+    Raises:
+        FileNotFoundError: when ``run_dir`` has no ``train.json``.
+    """
+    path = Path(run_dir) / TRAIN_RECORD
+    if not path.exists():
+        raise FileNotFoundError(f"{run_dir} has no {TRAIN_RECORD}; run the notebook to make it")
+    return params_from_json(cls, json.loads(path.read_text())["params"])
+
+
+def imported_sources() -> dict[str, str]:
+    """sha256 of every roughnav source this process has imported, by path relative to the
+    package: run in a fresh worker after a run, what that run actually depended on."""
     files = []
     for module in list(sys.modules.values()):
         name = getattr(module, "__file__", None)
         if not name:
             continue
         path = Path(name).resolve()
-        if not path.is_relative_to(PACKAGE_DIR) or path.suffix != ".py":
-            continue
-        rel = path.relative_to(PACKAGE_DIR)
-        if rel.parts[0] in TRAINING_PACKAGES or rel.as_posix() == "experiment.py":
-            files.append(rel.as_posix())
+        if path.suffix == ".py" and path.is_relative_to(PACKAGE_DIR):
+            files.append(path.relative_to(PACKAGE_DIR).as_posix())
     return code_digests(sorted(files))
 
 
@@ -117,23 +212,15 @@ def code_digests(files: Iterable[str]) -> dict[str, str]:
     return out
 
 
-def _resolve(trainer: str) -> Callable[..., dict[str, Any]]:
-    import importlib
-
-    module, name = trainer.split(":")
+def resolve_callable(target: str) -> Callable[..., Any]:
+    """The function named by ``"module:function"``."""
+    module, name = target.split(":")
     return getattr(importlib.import_module(module), name)
-
-
-_COUNTER: Any = None
 
 
 def _die_with_parent() -> None:
     """Ask Linux to SIGTERM this worker when its parent dies (a killed notebook or sweep must
     not leave orphaned trainers holding the CPUs); a no-op elsewhere."""
-    import ctypes
-    import signal
-    import sys
-
     if sys.platform.startswith("linux"):
         try:
             ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
@@ -141,35 +228,41 @@ def _die_with_parent() -> None:
             pass
 
 
+_COUNTER: Any = None
+
+
 def _init_worker(counter: Any) -> None:
     global _COUNTER
     _COUNTER = counter
     _die_with_parent()
-    import torch
-
     torch.set_num_threads(int(os.environ.get("ROUGHNAV_TORCH_THREADS", "1")))
 
 
-def _progress(n: int) -> None:
-    if _COUNTER is not None:
-        with _COUNTER.get_lock():
-            _COUNTER.value += n
-
-
-def _run_one(spec: RunSpec) -> dict[str, Any]:
-    """Train one run into a temporary folder, then rename it into place."""
+def execute(spec: RunSpec, progress: Progress | None = None) -> dict[str, Any]:
+    """Run ``spec`` here, into a temporary folder renamed into place, and record it."""
     final = spec.run_dir
     tmp = final.with_name(f".{final.name}.tmp-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     t0 = time.perf_counter()
-    summary = _resolve(spec.trainer)(spec, tmp, _progress)
+    summary = resolve_callable(spec.trainer)(spec, tmp, progress or Progress(_COUNTER))
+    missing = [name for name in spec.artifacts if not (tmp / name).exists()]
+    if missing:
+        raise RuntimeError(f"{spec.trainer} did not write {missing} for {spec.variant}")
     record = {
         "variant": spec.variant,
         "seed": spec.seed,
-        "params": dict(spec.params),
+        "params": params_to_json(spec.params),
         "spec_hash": spec.spec_hash(),
-        "code": training_code(),
+        "artifacts": {name: sha256_file(tmp / name) for name in spec.artifacts},
+        "needs": {
+            n.key: {
+                "run_dir": os.path.relpath(n.run_dir, spec.run_dir),
+                "artifacts": (n.record() or {}).get("artifacts"),
+            }
+            for n in spec.needs
+        },
+        "code": imported_sources(),
         "wall_seconds": round(time.perf_counter() - t0, 2),
         "summary": summary,
     }
@@ -180,47 +273,81 @@ def _run_one(spec: RunSpec) -> dict[str, Any]:
     return record
 
 
-def total_steps(spec: RunSpec) -> int:
-    """Environment steps a run will take, for the progress bar (``params["total_steps"]``)."""
-    return int(spec.params.get("total_steps", 0))
+def _stages(specs: Sequence[RunSpec]) -> list[RunSpec]:
+    """Every spec and the runs it needs, each once, upstream first."""
+    order: list[RunSpec] = []
+    seen: set[Path] = set()
+
+    def visit(spec: RunSpec, path: tuple[Path, ...]) -> None:
+        if spec.run_dir in path:
+            raise ValueError(f"runs need each other in a circle: {spec.run_dir}")
+        for need in spec.needs:
+            visit(need, (*path, spec.run_dir))
+        if spec.run_dir not in seen:
+            seen.add(spec.run_dir)
+            order.append(spec)
+
+    for spec in specs:
+        visit(spec, ())
+    return order
+
+
+def default_processes() -> int:
+    """``$ROUGHNAV_PROCESSES``, or 2 where it is not set."""
+    return int(os.environ.get("ROUGHNAV_PROCESSES", "2"))
 
 
 def run_all(
     specs: Sequence[RunSpec], processes: int | None = None, progress: bool = True
 ) -> list[dict[str, Any]]:
-    """Train every run that is not done (in parallel) and return all their records in order.
+    """Run every spec (and every run it needs) that is not done, upstream runs first and
+    independent runs side by side, and return the specs' records in order.
 
-    ``processes`` defaults to ``$ROUGHNAV_PROCESSES``, or 2 where it is not set.
+    ``processes`` (default :func:`default_processes`) bounds the processes running at once,
+    each run counting its ``workers``.
     """
-    from tqdm.auto import tqdm
-
-    if processes is None:
-        processes = int(os.environ.get("ROUGHNAV_PROCESSES", "2"))
-    for spec in specs:
+    processes = processes or default_processes()
+    ordered = _stages(specs)
+    for spec in ordered:
         remove_stale_temporaries(spec.run_dir.parent, (f".{spec.run_dir.name}.tmp-*",))
-    todo = [s for s in specs if not s.is_done()]
+    todo = [s for s in ordered if not s.is_done()]
     if todo:
-        ctx = mp.get_context("spawn")
-        counter = ctx.Value("q", 0)
-        total = sum(total_steps(s) for s in todo)
-        bar = tqdm(
-            total=total,
-            desc=f"training {len(todo)} run(s)",
-            unit="step",
-            disable=not progress,
-            mininterval=5.0,
-        )
-        with ctx.Pool(
-            min(processes, len(todo)), initializer=_init_worker, initargs=(counter,)
-        ) as pool:
-            pending = pool.map_async(_run_one, todo)
-            while not pending.ready():
-                pending.wait(5.0)
-                bar.update(min(counter.value, total) - bar.n)
-            pending.get()
-            bar.update(total - bar.n)
-            bar.close()
+        _schedule(todo, processes, progress)
     return [json.loads((s.run_dir / TRAIN_RECORD).read_text()) for s in specs]
+
+
+def _schedule(todo: list[RunSpec], processes: int, show: bool) -> None:
+    ctx = mp.get_context("spawn")
+    counter = ctx.Value("q", 0)
+    total = sum(s.params.total_steps for s in todo)
+    bar = tqdm(total=total, desc=f"training {len(todo)} run(s)", unit="step", disable=not show,
+               mininterval=5.0)  # fmt: skip
+    pending = list(todo)
+    waiting = {s.run_dir for s in todo}
+    running: dict[Future[dict[str, Any]], RunSpec] = {}
+    with ProcessPoolExecutor(
+        max(1, min(processes, len(todo))),
+        mp_context=ctx,
+        initializer=_init_worker,
+        initargs=(counter,),
+        max_tasks_per_child=1,
+    ) as pool:
+        while pending or running:
+            busy = sum(s.workers for s in running.values())
+            for spec in list(pending):
+                ready = all(n.run_dir not in waiting for n in spec.needs)
+                if ready and (not running or busy + spec.workers <= processes):
+                    pending.remove(spec)
+                    running[pool.submit(execute, spec)] = spec
+                    busy += spec.workers
+            done, _ = wait(running, timeout=5.0, return_when=FIRST_COMPLETED)
+            for future in done:
+                spec = running.pop(future)
+                future.result()
+                waiting.discard(spec.run_dir)
+            bar.update(min(counter.value, total) - bar.n)
+    bar.update(total - bar.n)
+    bar.close()
 
 
 def load_episodes(specs: Sequence[RunSpec]) -> pd.DataFrame:
@@ -242,26 +369,25 @@ def parallel_map(
     """``[fn(x) for x in items]`` in worker processes (spawned, one torch thread each), in
     order, with a progress bar over items; ``fn`` must be importable (a module-level function).
 
-    ``processes`` defaults to ``$ROUGHNAV_PROCESSES``, or 2 where it is not set; with one
-    process or one item it runs here, in this process.
+    ``processes`` defaults to :func:`default_processes`; with one process or one item it runs
+    here, in this process.
     """
-    from tqdm.auto import tqdm
-
-    if processes is None:
-        processes = int(os.environ.get("ROUGHNAV_PROCESSES", "2"))
+    processes = processes or default_processes()
     bar = tqdm(total=len(items), desc=desc, unit="item", disable=not progress)
+    results = []
     if processes <= 1 or len(items) <= 1:
-        results = []
         for item in items:
             results.append(fn(item))
             bar.update(1)
-        bar.close()
-        return results
-    ctx = mp.get_context("spawn")
-    with ctx.Pool(min(processes, len(items)), initializer=_init_worker, initargs=(None,)) as pool:
-        results = []
-        for result in pool.imap(fn, items):
-            results.append(result)
-            bar.update(1)
+    else:
+        with ProcessPoolExecutor(
+            min(processes, len(items)),
+            mp_context=mp.get_context("spawn"),
+            initializer=_init_worker,
+            initargs=(None,),
+        ) as pool:
+            for result in pool.map(fn, items):
+                results.append(result)
+                bar.update(1)
     bar.close()
     return results

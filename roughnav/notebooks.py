@@ -6,6 +6,7 @@ and ``check`` fails when the two disagree or when a stored notebook carries outp
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 import jupytext
@@ -55,8 +56,6 @@ def _stable_ids(nb: nbformat.NotebookNode, previous: Path) -> None:
     """Give ``nb``'s cells the ids of the notebook at ``previous`` position by position, and
     new cells an id derived from their content: nbformat draws random ids, and a notebook
     rewritten with new ids for unchanged cells is a change to its inputs fingerprint."""
-    import hashlib
-
     old = []
     if previous.exists():
         old = [c.get("id") for c in nbformat.read(previous, as_version=4).cells]
@@ -67,26 +66,30 @@ def _stable_ids(nb: nbformat.NotebookNode, previous: Path) -> None:
             cell.id = hashlib.sha1(f"{i}:{cell.source}".encode()).hexdigest()[:8]
 
 
+def sync_pair(py: Path) -> bool:
+    """Regenerate the stripped ``.ipynb`` beside ``py`` from it; whether it was written (a
+    notebook already in agreement with its pair is left byte for byte as it is)."""
+    nb = jupytext.read(py)
+    _stable_ids(nb, py.with_suffix(".ipynb"))
+    nb.metadata["jupytext"] = {"formats": PAIR_FORMATS}
+    nb.metadata["kernelspec"] = {
+        "display_name": "Python 3 (ipykernel)",
+        "language": "python",
+        "name": "python3",
+    }
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cell.outputs = []
+            cell.execution_count = None
+    target = py.with_suffix(".ipynb")
+    text = nbformat.writes(nb, version=4)
+    if target.exists() and target.read_text() == text:
+        return False
+    target.write_text(text)
+    return True
+
+
 def sync(folder: Path = NOTEBOOKS_DIR) -> list[Path]:
-    """Regenerate each stripped ``.ipynb`` from its ``.py`` pair; returns the notebooks written
-    (a notebook already in agreement with its pair is left byte for byte as it is)."""
-    written = []
-    for py in sorted(folder.glob("*.py")):
-        nb = jupytext.read(py)
-        _stable_ids(nb, py.with_suffix(".ipynb"))
-        nb.metadata["jupytext"] = {"formats": PAIR_FORMATS}
-        nb.metadata["kernelspec"] = {
-            "display_name": "Python 3 (ipykernel)",
-            "language": "python",
-            "name": "python3",
-        }
-        for cell in nb.cells:
-            if cell.cell_type == "code":
-                cell.outputs = []
-                cell.execution_count = None
-        target = py.with_suffix(".ipynb")
-        text = nbformat.writes(nb, version=4)
-        if not target.exists() or target.read_text() != text:
-            target.write_text(text)
-            written.append(target)
-    return written
+    """Regenerate each stripped ``.ipynb`` from its ``.py`` pair (:func:`sync_pair`); returns
+    the notebooks written."""
+    return [py.with_suffix(".ipynb") for py in sorted(folder.glob("*.py")) if sync_pair(py)]

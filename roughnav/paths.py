@@ -11,3 +11,21 @@ PAPER_FACTS_DIR = REPO_ROOT / "papers"
 RESULTS_DIR = REPO_ROOT / "results"
 LOCK_FILE = REPO_ROOT / "environment.lock"
 PACKAGE_DIR = Path(__file__).resolve().parent
+
+AGENTS_DIR = "agents"
+"""The folder of a results folder that holds its trained runs (``agents/<variant>/seed<k>``)."""
+TRAIN_RECORD = "train.json"
+"""A run's record: its parameters, spec hash, artifact and source digests, wall time."""
+MODEL_FILE = "model.zip"
+EPISODES_FILE = "episodes.csv"
+SEED = "seed"
+"""The sweep grid's name for a point's training seed (not a config field)."""
+MANIFEST = "sweep.json"
+"""A sweep's grid and points, written before any point runs."""
+
+
+def sweep_folder(
+    paper_id: str, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
+) -> Path:
+    """``results/<paper_id>/<profile>/sweeps/<sweep_name>``."""
+    return results_dir / paper_id / profile / "sweeps" / sweep_name

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import patches
 
 from roughnav.results import out_path
 
@@ -65,8 +66,6 @@ def mean_band(
 
 def draw_layout(ax: plt.Axes, layout: Layout, moving_at: float | None = 0.0) -> None:
     """Draw a flat arena top-down: walls, static obstacles, moving ones at time ``moving_at``."""
-    from matplotlib import patches
-
     hx, hy = 0.5 * layout.size_x, 0.5 * layout.size_y
     ax.add_patch(patches.Rectangle((-hx, -hy), 2 * hx, 2 * hy, fill=False, lw=2, color="0.3"))
     obstacles = list(layout.obstacles)
@@ -95,8 +94,6 @@ def draw_layout(ax: plt.Axes, layout: Layout, moving_at: float | None = 0.0) -> 
 
 def draw_targets(ax: plt.Axes, targets: np.ndarray, radius: float = 0.2) -> None:
     """Numbered targets in visiting order (the paper's Fig. 5 convention)."""
-    from matplotlib import patches
-
     for k, (x, y) in enumerate(np.asarray(targets), 1):
         ax.add_patch(patches.Circle((x, y), radius, color="tab:green", alpha=0.35))
         ax.annotate(str(k), (x, y), ha="center", va="center", fontsize=9, weight="bold")

@@ -86,7 +86,7 @@ def cpu_model() -> str:
 def torch_device() -> dict[str, Any]:
     """torch's version and the device a trainer would use here."""
     try:
-        import torch
+        import torch  # optional here: a run record can be written without torch installed
     except ImportError:
         return {"version": None, "device": "cpu", "cuda_available": False}
     cuda = torch.cuda.is_available()

@@ -39,7 +39,7 @@ def write_metrics(
 ) -> dict[str, Any]:
     """Write ``metrics.json``; ``headline`` names the metric the runner's summary shows.
 
-    ``sweep_metrics`` is what :func:`roughnav.sweep.merge` reads from a sweep point, where the
+    ``sweep_metrics`` is what :func:`roughnav.sweep_merge.merge` reads from a sweep point, where the
     numbers in ``metrics`` are not the ones to compare across points: either ``{name: number}``
     or rows ``{"metric": name, "value": number, **extra columns}`` (a ``seed`` column, for
     instance, when one run trains several seeds). Without it the merge takes ``metrics``.

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from roughnav import papers
+from roughnav import registry
 from roughnav.config import PROFILES, PaperConfig, ParameterError
 from roughnav.devices import resolve_device
 from roughnav.paths import LOCK_FILE, RESULTS_DIR
@@ -50,7 +50,7 @@ KEPT = "sweeps"
 class Job:
     """One notebook to execute at one profile, with its resolved and validated parameters."""
 
-    paper: papers.Paper
+    paper: registry.Paper
     profile: str
     config: PaperConfig
     seeds: tuple[int, ...] | None
@@ -121,12 +121,12 @@ def plan(
         raise ParameterError(
             "profile", f"unknown profile {profile!r}; allowed: {', '.join(PROFILES)}"
         )
-    ids = list(paper_ids) if paper_ids else list(papers.REGISTRY)
-    return [make_job(papers.get(i), profile, seeds, overrides, results_dir) for i in ids]
+    ids = list(paper_ids) if paper_ids else list(registry.REGISTRY)
+    return [make_job(registry.get(i), profile, seeds, overrides, results_dir) for i in ids]
 
 
 def make_job(
-    paper: papers.Paper,
+    paper: registry.Paper,
     profile: str,
     seeds: Sequence[int] | None,
     overrides: Mapping[str, Any] | None,
@@ -160,7 +160,7 @@ def clean_leftovers(job: Job) -> list[Path]:
 
 
 def papermill_execute(job: Job, out_dir: Path, progress: bool) -> None:
-    import papermill
+    import papermill  # heavy (1.5 s): planning and validating jobs must not wait for it
 
     parameters = {**job.notebook_parameters, "out_dir": str(out_dir)}
     papermill.execute_notebook(
@@ -235,7 +235,7 @@ def execute(
 
 def failure_message(exc: Exception) -> str:
     """One line on why a notebook failed; for a failed cell, ``cell N: Ename: evalue``."""
-    from papermill.exceptions import PapermillExecutionError
+    from papermill.exceptions import PapermillExecutionError  # heavy, as above
 
     if isinstance(exc, PapermillExecutionError):
         return f"cell {exc.exec_count}: {exc.ename}: {exc.evalue}"

@@ -37,7 +37,6 @@ import importlib
 import importlib.util
 import itertools
 import json
-import math
 import multiprocessing as mp
 import os
 import re
@@ -48,27 +47,19 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import yaml
+from tqdm.auto import tqdm
 
-from roughnav import papers, runner
+from roughnav import registry, runner
 from roughnav.config import PROFILES, ParameterError
-from roughnav.paths import NOTEBOOKS_DIR, RESULTS_DIR
+from roughnav.paths import MANIFEST, NOTEBOOKS_DIR, RESULTS_DIR, SEED, sweep_folder
 from roughnav.records import read_record, write_json_atomic
-from roughnav.results import METRICS_FILE
-
-if TYPE_CHECKING:
-    import pandas as pd
 
 BACKENDS: tuple[str, ...] = ("local", "ray")
-SEED = "seed"
-"""The grid name that sets a point's training seed rather than a config field."""
-MANIFEST = "sweep.json"
 FILE_KEYS = ("profile", "grid", "jobs", "backend", "cpus_per_point", "gpus_per_point")
 """What one named sweep of a sweep file may set; the command line overrides each."""
-STATS: tuple[str, ...] = ("iqm", "ci_low", "ci_high", "n_seeds")
-"""The aggregated table's statistics columns."""
 
 _RANGE = re.compile(r"(-?\d+)\.\.(-?\d+)")
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -167,18 +158,11 @@ def point_name(point: Mapping[str, Any]) -> str:
     return ",".join(f"{name}={text(point[name])}" for name in parameter_order(list(point)))
 
 
-def sweep_folder(
-    paper_id: str, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
-) -> Path:
-    """``results/<paper_id>/<profile>/sweeps/<sweep_name>``."""
-    return results_dir / paper_id / profile / "sweeps" / sweep_name
-
-
 @dataclass(frozen=True)
 class Sweep:
     """A named grid over one paper's notebook at one profile."""
 
-    paper: papers.Paper
+    paper: registry.Paper
     name: str
     profile: str
     grid: Mapping[str, tuple[Any, ...]]
@@ -299,7 +283,7 @@ def resolve(
     names joined by ``-``); without, ``name`` must be a sweep of the file. Every setting given
     here (not None) overrides the file's. Raises :class:`ParameterError` on bad input.
     """
-    paper = papers.get(paper_id)
+    paper = registry.get(paper_id)
     path = file or sweep_file(paper_id)
     if file is not None and not file.exists():
         raise ParameterError("file", f"no such sweep file: {file}")
@@ -397,7 +381,7 @@ def ray_pool(options: Options, points: int) -> Iterator[Pool]:
     """``points`` points as Ray tasks reserving ``cpus_per_point`` CPUs and ``gpus_per_point``
     GPUs each, on the cluster at ``address`` or on a local Ray instance with CPUs for
     ``jobs`` points at once."""
-    import ray
+    import ray  # the optional `cluster` extra, heavy to import: only for --backend ray
 
     cpus = options.cpus_per_point or 1
     gpus = options.gpus_per_point
@@ -464,8 +448,6 @@ def run(
     does not stop the others; its outcome names the cell that failed and keeps the notebook.
     Returns one outcome per job, in order.
     """
-    from tqdm.auto import tqdm
-
     command = list(command or sys.argv)
     say = echo or tqdm.write
     write_manifest(sweep, jobs, command)
@@ -556,197 +538,3 @@ def failure_lines(outcomes: Sequence[runner.Outcome]) -> list[str]:
             if o.notebook is not None:
                 lines.append(f"    executed notebook: {o.notebook}")
     return lines
-
-
-# --- merging ----------------------------------------------------------------------------------
-
-
-def point_metrics(data: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """The ``{metric, value, ...}`` rows of one point's ``metrics.json``.
-
-    ``sweep_metrics`` (see :func:`roughnav.results.write_metrics`) when the notebook wrote it:
-    ``{name: number}`` or a list of rows with ``metric``, ``value`` and any extra columns;
-    otherwise every number in ``metrics``.
-    """
-    chosen = data.get("sweep_metrics")
-    if chosen is None:
-        chosen = {
-            k: v
-            for k, v in data.get("metrics", {}).items()
-            if isinstance(v, int | float) and not isinstance(v, bool)
-        }
-    if isinstance(chosen, Mapping):
-        return [{"metric": k, "value": v} for k, v in chosen.items()]
-    rows = [dict(row) for row in chosen]
-    for row in rows:
-        if not {"metric", "value"} <= set(row):
-            raise ValueError(f"sweep_metrics rows need 'metric' and 'value', got {row}")
-    return rows
-
-
-def read_manifest(folder: Path) -> dict[str, Any]:
-    """A sweep's ``sweep.json``; a :class:`ParameterError` listing the sweeps run if none."""
-    try:
-        return json.loads((folder / MANIFEST).read_text())
-    except (OSError, ValueError):
-        run = ", ".join(sorted(p.parent.name for p in folder.parent.glob(f"*/{MANIFEST}")))
-        raise ParameterError(
-            "name", f"no sweep {folder.name!r} has run in {folder.parent}; run: {run or 'none'}"
-        ) from None
-
-
-def merge(
-    paper_id: str, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
-) -> pd.DataFrame:
-    """One tidy row per (point, metric) of the sweep's complete points.
-
-    Columns: the grid's parameters (``seed`` included when swept), any extra columns of the
-    notebooks' ``sweep_metrics`` rows, ``metric`` and ``value``. Points that have not
-    completed (failed, or not run yet) are left out.
-    """
-    import pandas as pd
-
-    folder = sweep_folder(paper_id, profile, sweep_name, results_dir)
-    manifest = read_manifest(folder)
-    parameters = manifest["parameters"]
-    rows = []
-    for point in manifest["points"]:
-        point_dir = folder / point["name"]
-        record = read_record(point_dir)
-        if record is None or record.get("status") != "complete":
-            continue
-        try:
-            data = json.loads((point_dir / METRICS_FILE).read_text())
-        except OSError:
-            continue  # a notebook that writes no metrics.json has nothing to merge
-        for row in point_metrics(data):
-            # a row may repeat its grid value (its seed, when seeds are swept), not contradict it
-            clash = {k for k in set(row) & set(parameters) if row[k] != point["parameters"][k]}
-            if clash:
-                raise ValueError(
-                    f"{point_dir}: sweep_metrics columns {sorted(clash)} contradict the point's "
-                    f"grid values {point['parameters']}"
-                )
-            rows.append({**point["parameters"], **row})
-    extras = list(
-        dict.fromkeys(c for r in rows for c in r if c not in (*parameters, "metric", "value"))
-    )
-    return pd.DataFrame(rows, columns=[*parameters, *extras, "metric", "value"])
-
-
-def aggregate(merged: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
-    """Per combination of every column but ``seed`` and ``value``: the IQM over seeds and its
-    stratified-bootstrap confidence interval (:func:`roughnav.evaluation.interval_estimate`)."""
-    import pandas as pd
-
-    from roughnav.evaluation import interval_estimate
-
-    keys = [c for c in merged.columns if c not in (SEED, "value")]
-    rows = []
-    for key, group in merged.groupby(keys, sort=False, dropna=False):
-        estimate = interval_estimate(group["value"].to_numpy(dtype=float), confidence=confidence)
-        stats = (estimate.value, estimate.low, estimate.high, estimate.n_runs)
-        rows.append({**dict(zip(keys, key, strict=True)), **dict(zip(STATS, stats, strict=True))})
-    return pd.DataFrame(rows, columns=[*keys, *STATS])
-
-
-def plot_sweep(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path) -> list[Path]:
-    """The generic sweep figure: one panel per metric, its IQM over seeds with 95 % CI bars
-    against the first parameter other than ``seed`` that takes several values (one line per
-    combination of any others that do). Values that are not finite (a reaction time that
-    never happened) are left out of the figure, not the tables. A sweep over seeds alone gets
-    no figure; its tables say it all."""
-    import matplotlib.pyplot as plt
-    import numpy as np
-    import pandas as pd
-
-    from roughnav.plotting import save_figure, use_style
-
-    keys = [c for c in aggregated.columns if c not in ("metric", *STATS)]
-    if not keys or aggregated.empty:
-        return []
-    varying = [k for k in keys if aggregated[k].nunique(dropna=False) > 1] or keys[:1]
-    x, hue = varying[0], varying[1:]
-    numeric = pd.api.types.is_numeric_dtype(aggregated[x])
-    levels = list(dict.fromkeys(aggregated[x]))
-    metrics = list(dict.fromkeys(aggregated["metric"]))
-    ncols = min(3, len(metrics))
-    nrows = math.ceil(len(metrics) / ncols)
-    use_style()
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.2 * nrows), squeeze=False)
-    for ax, metric in zip(axes.flat, metrics, strict=False):
-        table = aggregated[aggregated["metric"] == metric]
-        lines = table.groupby(hue, sort=False, dropna=False) if hue else [((), table)]
-        for key, line in lines:
-            line = line.sort_values(x) if numeric else line
-            xs = np.asarray(line[x] if numeric else [levels.index(v) for v in line[x]], float)
-            values = line[["iqm", "ci_low", "ci_high"]].to_numpy(dtype=float)
-            shown = np.isfinite(values).all(axis=1)
-            iqm, low, high = values[shown].T
-            ax.errorbar(
-                xs[shown],
-                iqm,
-                yerr=[iqm - low, high - iqm],
-                marker="o",
-                capsize=3,
-                label=", ".join(f"{h}={v}" for h, v in zip(hue, key, strict=True)) or None,
-            )
-        if not numeric:
-            ax.set_xticks(range(len(levels)), [str(v) for v in levels])
-        ax.set_title(metric)
-        ax.set_xlabel(x)
-        ax.set_ylabel("IQM over seeds")
-        if hue:
-            ax.legend(fontsize=8)
-    for ax in axes.flat[len(metrics) :]:
-        ax.set_visible(False)
-    n = int(aggregated["n_seeds"].max())
-    fig.suptitle(f"Sweep over {x}: IQM over seeds (up to {n}) with 95 % bootstrap CIs")
-    fig.tight_layout()
-    path = save_figure(fig, out_dir, "sweep")
-    plt.close(fig)
-    return [path]
-
-
-def write_merged(
-    paper: papers.Paper, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
-) -> tuple[pd.DataFrame, list[Path]]:
-    """Merge a sweep and write ``merged``, ``aggregated`` (CSV + Markdown) and its figures
-    (the paper's ``sweep_plotter``, else :func:`plot_sweep`); returns the merged table and the
-    files written."""
-    from roughnav.results import save_table
-
-    folder = sweep_folder(paper.paper_id, profile, sweep_name, results_dir)
-    merged = merge(paper.paper_id, profile, sweep_name, results_dir)
-    written = [save_table(merged, folder, "merged")]
-    if merged.empty:
-        return merged, written
-    aggregated = aggregate(merged)
-    written.append(save_table(aggregated, folder, "aggregated"))
-    plotter = plot_sweep
-    if paper.sweep_plotter:
-        module, name = paper.sweep_plotter.split(":")
-        plotter = getattr(importlib.import_module(module), name)
-    written += [Path(p) for p in plotter(merged, aggregated, folder)]
-    return merged, written
-
-
-def load_merged(
-    paper_id: str,
-    profile: str,
-    sweep_name: str,
-    results_dir: Path = RESULTS_DIR,
-    *,
-    hint: bool = False,
-) -> pd.DataFrame | None:
-    """A sweep's merged table (``merged.csv``) for a notebook to read, or None before any;
-    with ``hint`` a missing one prints the command that runs the sweep."""
-    import pandas as pd
-
-    path = sweep_folder(paper_id, profile, sweep_name, results_dir) / "merged.csv"
-    if path.exists():
-        return pd.read_csv(path)
-    if hint:
-        print(f"no merged {sweep_name} sweep at profile {profile!r} yet; run: "
-              f"roughnav sweep {paper_id} --name {sweep_name} --profile {profile}")  # fmt: skip
-    return None

@@ -4,10 +4,10 @@ import dataclasses
 
 import pytest
 
-from roughnav import papers
+from roughnav import registry
 from roughnav.config import PROFILES, ParameterError
 
-ALL = list(papers.REGISTRY.values())
+ALL = list(registry.REGISTRY.values())
 
 
 @pytest.mark.parametrize("paper", ALL, ids=lambda p: p.paper_id)
@@ -50,56 +50,56 @@ PAPER = "ddpg_mapless"
 
 def test_unknown_profile_names_allowed_values():
     with pytest.raises(ParameterError, match=r"profile: unknown profile 'nope'; allowed: smoke"):
-        papers.resolve(PAPER, "nope")
+        registry.resolve(PAPER, "nope")
 
 
 def test_unknown_paper_names_allowed_values():
     with pytest.raises(ParameterError, match=r"papers: unknown paper 'nope'; allowed: .*ddpg"):
-        papers.resolve("nope", "quick")
+        registry.resolve("nope", "quick")
 
 
 def test_unknown_parameter_is_rejected():
     with pytest.raises(ParameterError, match=r"^gama: unknown parameter; allowed: .*gamma"):
-        papers.resolve(PAPER, "quick", overrides={"gama": 0.9})
+        registry.resolve(PAPER, "quick", overrides={"gama": 0.9})
 
 
 @pytest.mark.parametrize("bad", [0, -3])
 def test_non_positive_budget_is_rejected(bad):
     with pytest.raises(ParameterError, match=r"^eval_targets: must be a positive number"):
-        papers.resolve(PAPER, "smoke", overrides={"eval_targets": bad})
+        registry.resolve(PAPER, "smoke", overrides={"eval_targets": bad})
 
 
 def test_wrong_type_and_range_are_rejected():
     with pytest.raises(ParameterError, match=r"^steps_stage_a: expected an integer"):
-        papers.resolve(PAPER, "smoke", overrides={"steps_stage_a": 2.5})
+        registry.resolve(PAPER, "smoke", overrides={"steps_stage_a": 2.5})
     with pytest.raises(ParameterError, match=r"^gamma: must be in \(0, 1\)"):
-        papers.resolve(PAPER, "smoke", overrides={"gamma": 1.5})
+        registry.resolve(PAPER, "smoke", overrides={"gamma": 1.5})
     with pytest.raises(ParameterError, match=r"^net_arch: expected an integer"):
-        papers.resolve(PAPER, "smoke", overrides={"net_arch": ["wide"]})
+        registry.resolve(PAPER, "smoke", overrides={"net_arch": ["wide"]})
 
 
 def test_overrides_are_coerced_to_the_field_types():
-    cfg = papers.resolve(PAPER, "smoke", overrides={"net_arch": [16, 16], "gamma": 0.9})
+    cfg = registry.resolve(PAPER, "smoke", overrides={"net_arch": [16, 16], "gamma": 0.9})
     assert cfg.net_arch == (16, 16) and cfg.gamma == 0.9
 
 
 def test_seeds_are_validated_and_override_the_profile():
-    cfg = papers.resolve(PAPER, "smoke", seeds=[3, 4])
+    cfg = registry.resolve(PAPER, "smoke", seeds=[3, 4])
     assert cfg.seeds == (3, 4)
     for bad, msg in (([], "at least one"), ([1, 1], "distinct"), ([-1], "non-negative")):
         with pytest.raises(ParameterError, match=rf"^seeds: .*{msg}"):
-            papers.resolve(PAPER, "smoke", seeds=bad)
+            registry.resolve(PAPER, "smoke", seeds=bad)
 
 
 def test_profiles_scale_budgets():
-    smoke = papers.resolve(PAPER, "smoke")
-    quick = papers.resolve(PAPER, "quick")
-    paper = papers.resolve(PAPER, "paper")
+    smoke = registry.resolve(PAPER, "smoke")
+    quick = registry.resolve(PAPER, "quick")
+    paper = registry.resolve(PAPER, "paper")
     assert smoke.steps_stage_a < quick.steps_stage_a < paper.steps_stage_a
     assert len(smoke.seeds) < len(quick.seeds) < len(paper.seeds)
 
 
 def test_configs_are_frozen():
-    cfg = papers.resolve(PAPER, "smoke")
+    cfg = registry.resolve(PAPER, "smoke")
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.eval_targets = 3

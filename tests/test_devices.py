@@ -4,7 +4,7 @@ import dataclasses
 
 import pytest
 
-from roughnav import papers, runner
+from roughnav import registry, runner
 from roughnav.config import PaperConfig, ParameterError, param
 from roughnav.devices import DEVICES, resolve_device
 
@@ -29,7 +29,7 @@ def test_cuda_without_a_gpu_fails_when_the_job_is_planned(monkeypatch, tmp_path)
     torch = pytest.importorskip("torch")
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     assert resolve_device("auto") == "cpu"
-    paper = papers.Paper("device_toy", "toy", DeviceConfig)
+    paper = registry.Paper("device_toy", "toy", DeviceConfig)
     with pytest.raises(ParameterError, match="device: cuda is not available"):
         runner.make_job(paper, "smoke", None, {"device": "cuda"}, tmp_path)
     job = runner.make_job(paper, "smoke", None, {"device": "cpu"}, tmp_path)

@@ -1,28 +1,244 @@
-"""experiment: worker processes do not outlive a killed parent."""
+"""experiment: runs with artifacts and stages, cache keys from imported sources, worker
+processes that start their own workers, and workers that die with a killed parent."""
 
+import importlib
+import json
+import multiprocessing as mp
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import textwrap
 import time
+from dataclasses import dataclass
 
 import pytest
 
+from roughnav.config import TrainParams, params_from_json, params_to_json
+from roughnav.experiment import MODEL_FILE, Progress, RunSpec, execute, load_params, run_all
+from roughnav.paths import PACKAGE_DIR
+
+TOY = "_toy_house"
+"""A throwaway package inside roughnav (only sources under the package are recorded)."""
+
+HELPERS = '''
+"""A helper the toy trainer calls."""
+
+SCALE = 2
+
+
+def scaled(x: float) -> float:
+    return SCALE * x
+'''
+
+FIGURES = '''
+"""A figure module: nothing a trainer imports."""
+
+
+def draw() -> str:
+    return "figure"
+'''
+
+TRAIN = '''
+"""Toy trainers: one that starts two worker processes, and a two-stage pipeline."""
+
+import json
+import multiprocessing as mp
+from dataclasses import dataclass
+from pathlib import Path
+
+from roughnav.config import TrainParams
+from roughnav.papers._toy_house.helpers import scaled
+
+
+@dataclass(frozen=True)
+class ToyParams(TrainParams):
+    value: float
+    workers: int = 2
+
+
+def _work(progress, path, i, n):
+    progress(n)
+    Path(path).write_text(json.dumps({"worker": i, "daemon": mp.current_process().daemon}))
+
+
+def spawning(spec, out_dir, progress):
+    """Start ``workers`` processes, each counting its steps on the parent's bar."""
+    ctx = mp.get_context("spawn")
+    n = spec.params.total_steps // spec.params.workers
+    procs = [ctx.Process(target=_work, args=(progress, str(out_dir / f"w{i}.json"), i, n))
+             for i in range(spec.params.workers)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    assert all(p.exitcode == 0 for p in procs)
+    (out_dir / "model.zip").write_text(json.dumps({"scaled": scaled(spec.params.value)}))
+    (out_dir / "episodes.csv").write_text("timestep\\n1\\n")
+    return {"workers": spec.params.workers}
+
+
+def collect(spec, out_dir, progress):
+    data = [spec.params.value + i for i in range(4)]
+    (out_dir / "data.json").write_text(json.dumps(data))
+    progress(spec.params.total_steps)
+    return {"n": len(data)}
+
+
+def fit(spec, out_dir, progress):
+    data = json.loads(spec.needs[0].artifact("data.json").read_text())
+    (out_dir / "predictor.json").write_text(json.dumps({"mean": sum(data) / len(data)}))
+    progress(spec.params.total_steps)
+    return {"fitted_on": len(data)}
+'''
+
+
+@pytest.fixture
+def toy():
+    """The toy package, written into roughnav/papers and removed afterwards."""
+    folder = PACKAGE_DIR / "papers" / TOY
+    folder.mkdir()
+    (folder / "__init__.py").write_text('"""Toy runs for the experiment tests."""\n')
+    (folder / "helpers.py").write_text(HELPERS)
+    (folder / "figures.py").write_text(FIGURES)
+    (folder / "train.py").write_text(TRAIN)
+    importlib.invalidate_caches()
+    try:
+        yield folder, importlib.import_module(f"roughnav.papers.{TOY}.train")
+    finally:
+        shutil.rmtree(folder)
+        for name in [m for m in sys.modules if m.startswith(f"roughnav.papers.{TOY}")]:
+            del sys.modules[name]
+
+
+def _spec(module, root, value=1.0, **kwargs):
+    return RunSpec(
+        "spawning",
+        0,
+        module.ToyParams(total_steps=10, value=value),
+        root,
+        f"roughnav.papers.{TOY}.train:spawning",
+        workers=3,
+        **kwargs,
+    )
+
+
+def test_a_run_starts_its_own_worker_processes_and_they_count_progress(toy, tmp_path):
+    _, module = toy
+    spec = _spec(module, tmp_path)
+    [record] = run_all([spec], processes=3, progress=False)
+    assert json.loads(spec.artifact(MODEL_FILE).read_text()) == {"scaled": 2.0}
+    workers = [json.loads((spec.run_dir / f"w{i}.json").read_text()) for i in range(2)]
+    assert [w["worker"] for w in workers] == [0, 1]
+    assert record["summary"] == {"workers": 2}
+    assert spec.is_done()
+
+
+def test_the_progress_of_a_runs_own_workers_reaches_the_shared_counter(toy, tmp_path):
+    _, module = toy
+    counter = mp.get_context("spawn").Value("q", 0)
+    execute(_spec(module, tmp_path), Progress(counter))
+    assert counter.value == 10  # two workers, 5 steps each, counted from their processes
+
+
+def test_editing_a_helper_the_trainer_calls_retrains_and_editing_a_figure_does_not(toy, tmp_path):
+    folder, module = toy
+    spec = _spec(module, tmp_path)
+    [record] = run_all([spec], progress=False)
+    code = record["code"]
+    assert f"papers/{TOY}/train.py" in code and f"papers/{TOY}/helpers.py" in code
+    assert f"papers/{TOY}/figures.py" not in code
+    assert "experiment.py" in code
+    (folder / "figures.py").write_text(FIGURES + "\n# a new colour\n")
+    assert spec.is_done()
+    (folder / "helpers.py").write_text(HELPERS.replace("SCALE = 2", "SCALE = 3"))
+    assert not spec.is_done()
+    run_all([spec], progress=False)
+    assert json.loads(spec.artifact(MODEL_FILE).read_text()) == {"scaled": 3.0}
+    assert spec.is_done()
+
+
+def test_a_changed_or_missing_artifact_is_not_done(toy, tmp_path):
+    _, module = toy
+    spec = _spec(module, tmp_path)
+    run_all([spec], progress=False)
+    spec.artifact("episodes.csv").write_text("timestep\n2\n")
+    assert not spec.is_done()
+    run_all([spec], progress=False)
+    spec.artifact(MODEL_FILE).unlink()
+    assert not spec.is_done()
+
+
+def _pipeline(module, root, value):
+    collect = RunSpec("collect", 0, module.ToyParams(total_steps=4, value=value), root,
+                      f"roughnav.papers.{TOY}.train:collect", artifacts=("data.json",))  # fmt: skip
+    fit = RunSpec("fit", 0, module.ToyParams(total_steps=1, value=0.0), root,
+                  f"roughnav.papers.{TOY}.train:fit", artifacts=("predictor.json",),
+                  needs=(collect,))  # fmt: skip
+    return collect, fit
+
+
+def test_a_two_stage_pipeline_runs_upstream_first_and_follows_its_input(toy, tmp_path):
+    _, module = toy
+    collect, fit = _pipeline(module, tmp_path, 1.0)
+    [record] = run_all([fit], progress=False)  # the stage it needs runs first, unasked
+    assert collect.is_done() and fit.is_done()
+    assert json.loads(fit.artifact("predictor.json").read_text()) == {"mean": 2.5}
+    assert record["needs"]["collect/seed0"]["artifacts"] == collect.record()["artifacts"]
+    mtime = fit.artifact("predictor.json").stat().st_mtime_ns
+    run_all([fit], progress=False)  # up to date: nothing runs
+    assert fit.artifact("predictor.json").stat().st_mtime_ns == mtime
+    collect2, fit2 = _pipeline(module, tmp_path, 5.0)  # new data: the fit is stale too
+    assert not fit2.is_done()
+    run_all([fit2], progress=False)
+    assert json.loads(fit2.artifact("predictor.json").read_text()) == {"mean": 6.5}
+    assert collect2.is_done() and not collect.is_done()
+
+
+def test_an_artifact_a_run_did_not_declare_is_refused(toy, tmp_path):
+    _, module = toy
+    spec = _spec(module, tmp_path)
+    with pytest.raises(KeyError, match="no artifact"):
+        spec.artifact("q_stats.csv")
+
+
+@dataclass(frozen=True)
+class _Params(TrainParams):
+    net_arch: tuple[int, ...]
+    stages: tuple[tuple[str, int], ...]
+    gamma: float
+    world: str | None = None
+
+
+def test_typed_params_round_trip_through_train_json(tmp_path):
+    params = _Params(total_steps=9, net_arch=(64, 64), stages=(("a", 4), ("b", 5)), gamma=0.9)
+    data = params_to_json(params)
+    assert data["stages"] == [["a", 4], ["b", 5]]
+    assert params_from_json(_Params, data) == params
+    (tmp_path / "train.json").write_text(json.dumps({"params": data}))
+    assert load_params(tmp_path, _Params) == params
+    gamma = data.pop("gamma")
+    renamed = {**data, "discount": gamma}
+    with pytest.raises(ValueError, match=r"missing: \['gamma'\], unknown: \['discount'\]"):
+        params_from_json(_Params, renamed)
+
+
 PARENT = """
-import multiprocessing as mp, sys, time
+import multiprocessing as mp, os, sys, time
+from concurrent.futures import ProcessPoolExecutor
 from roughnav.experiment import _init_worker
 
 def busy(_):  # a trainer in the middle of its run: it is not reading the pool's pipe
-    import os
     print(os.getpid(), flush=True)
     end = time.time() + 60
     while time.time() < end:
         pass
 
 if __name__ == "__main__":
-    ctx = mp.get_context("spawn")
-    pool = ctx.Pool(1, initializer=_init_worker, initargs=(None,))
-    pool.map(busy, [0])
+    pool = ProcessPoolExecutor(1, mp_context=mp.get_context("spawn"), initializer=_init_worker,
+                               initargs=(None,))
+    pool.submit(busy, 0).result()
 """
 
 
@@ -38,7 +254,7 @@ def _alive(pid: int) -> bool:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
 def test_training_workers_die_with_a_killed_parent(tmp_path):
     script = tmp_path / "parent.py"
-    script.write_text(PARENT)
+    script.write_text(textwrap.dedent(PARENT))
     parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     worker = int(parent.stdout.readline())
     assert _alive(worker)

@@ -6,7 +6,7 @@ import shutil
 import nbformat
 import pytest
 
-from roughnav import notebooks, papers, runner
+from roughnav import notebooks, registry, runner
 from roughnav.paths import NOTEBOOKS_DIR
 
 
@@ -15,7 +15,7 @@ def test_repository_notebooks_are_stripped_and_paired():
 
 
 def test_every_registered_paper_has_a_notebook_pair():
-    for paper in papers.REGISTRY.values():
+    for paper in registry.REGISTRY.values():
         assert paper.notebook.exists() and paper.pair.exists(), paper.paper_id
 
 
@@ -49,7 +49,7 @@ def test_check_catches_a_missing_pair(copy):
 
 
 def test_parameters_cell_is_tagged_and_documented():
-    for paper in papers.REGISTRY.values():
+    for paper in registry.REGISTRY.values():
         nb = nbformat.read(paper.notebook, as_version=4)
         cells = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
         assert len(cells) == 1, paper.paper_id
@@ -59,7 +59,7 @@ def test_parameters_cell_is_tagged_and_documented():
         assert all("#" in ln for ln in lines), "every parameter carries a comment"
 
 
-@pytest.mark.parametrize("paper_id", list(papers.REGISTRY))
+@pytest.mark.parametrize("paper_id", list(registry.REGISTRY))
 def test_notebook_runs_at_smoke_profile(paper_id, tmp_path):
     [job] = runner.plan([paper_id], "smoke", results_dir=tmp_path)
     [outcome] = runner.reproduce([job], progress=False, echo=lambda s: None)

@@ -14,9 +14,11 @@ from typing import Any, ClassVar
 import pandas as pd
 import pytest
 
-from roughnav import papers, runner, sweep
+from roughnav import registry, runner, sweep, sweep_merge
 from roughnav.cli import main
 from roughnav.config import PaperConfig, ParameterError, param
+from roughnav.evaluation import aggregate
+from roughnav.papers.dqn_object_search import analysis as dqn_analysis
 from roughnav.results import write_metrics
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -39,7 +41,7 @@ class ToyConfig(PaperConfig):
 
 
 @dataclasses.dataclass(frozen=True)
-class ToyPaper(papers.Paper):
+class ToyPaper(registry.Paper):
     """A paper whose notebook is the fixture: it writes metrics.json in about a second."""
 
     @property
@@ -58,7 +60,7 @@ class ToyPaper(papers.Paper):
 @pytest.fixture
 def toy(monkeypatch):
     paper = ToyPaper("sweep_toy", "A toy notebook", ToyConfig)
-    monkeypatch.setitem(papers.REGISTRY, "sweep_toy", paper)
+    monkeypatch.setitem(registry.REGISTRY, "sweep_toy", paper)
     return paper
 
 
@@ -231,7 +233,7 @@ def test_named_sweeps_come_from_the_sweep_file_and_the_command_line_overrides(to
         sweep.resolve("sweep_toy", name="g", file=path)
 
 
-@pytest.mark.parametrize("paper_id", list(papers.REGISTRY))
+@pytest.mark.parametrize("paper_id", list(registry.REGISTRY))
 def test_committed_sweep_files_define_valid_sweeps(paper_id):
     for name in sweep.file_sweeps(sweep.sweep_file(paper_id)):
         definition, _ = sweep.resolve(paper_id, name=name)
@@ -264,7 +266,7 @@ def test_local_sweep_of_a_notebook_writes_points_then_merges_and_resumes(toy, tm
     assert record["device"] in ("cpu", "cuda")
     assert (folder / "gamma=0.99,seed=1/sweep_toy.ipynb").exists()
 
-    merged, written = sweep.write_merged(toy, "smoke", "gamma-seed", tmp_path)
+    merged, written = sweep_merge.write_merged(toy, "smoke", "gamma-seed", tmp_path)
     assert list(merged.columns) == ["gamma", "seed", "metric", "value"]
     assert len(merged) == 4 * 3 and set(merged["metric"]) == {"score", "half", "processes"}
     score = merged[merged["metric"] == "score"].set_index(["gamma", "seed"])["value"]
@@ -279,7 +281,7 @@ def test_local_sweep_of_a_notebook_writes_points_then_merges_and_resumes(toy, tm
     row = aggregated[(aggregated["gamma"] == 0.9) & (aggregated["metric"] == "score")].iloc[0]
     assert row["ci_low"] <= row["iqm"] <= row["ci_high"] and row["iqm"] == pytest.approx(9.5)
     pd.testing.assert_frame_equal(
-        sweep.load_merged("sweep_toy", "smoke", "gamma-seed", tmp_path), merged
+        sweep_merge.load_merged("sweep_toy", "smoke", "gamma-seed", tmp_path), merged
     )
 
     again = quiet(definition, jobs, options)
@@ -300,7 +302,7 @@ def test_a_failed_point_names_its_cell_keeps_its_notebook_and_exits_1(toy, tmp_p
     assert f"executed notebook: {failed}" in out and failed.exists()
     assert not (folder / "explode=true").exists()
     assert json.loads((folder / "explode=false/run.json").read_text())["status"] == "complete"
-    merged = sweep.load_merged("sweep_toy", "smoke", "explode", tmp_path)
+    merged = sweep_merge.load_merged("sweep_toy", "smoke", "explode", tmp_path)
     assert set(merged["explode"]) == {False}
 
 
@@ -331,7 +333,7 @@ def test_an_interrupted_sweep_resumes_with_only_the_missing_points(
 
 def main_with_toy(argv):
     """``roughnav`` with the toy paper registered, for a sweep run in a subprocess."""
-    papers.REGISTRY["sweep_toy"] = ToyPaper("sweep_toy", "A toy notebook", ToyConfig)
+    registry.REGISTRY["sweep_toy"] = ToyPaper("sweep_toy", "A toy notebook", ToyConfig)
     return main(argv)
 
 
@@ -351,7 +353,7 @@ def test_ray_backend_runs_the_notebook_in_ray_workers(tmp_path):
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.count(" done ") == 4
-    merged = sweep.load_merged("sweep_toy", "smoke", "gamma-seed", tmp_path)
+    merged = sweep_merge.load_merged("sweep_toy", "smoke", "gamma-seed", tmp_path)
     assert len(merged) == 4 * 3
     assert set(merged.loc[merged["metric"] == "processes", "value"]) == {1}  # 1 CPU a point
     record = json.loads(
@@ -374,28 +376,28 @@ def test_merge_reads_sweep_metrics_rows_or_else_the_numeric_metrics(toy, tmp_pat
 
     runner.execute(jobs[0], executor=rows_per_seed)
     runner.execute(jobs[1], executor=rows_per_seed)
-    merged = sweep.merge("sweep_toy", "smoke", "gamma", tmp_path)
+    merged = sweep_merge.merge("sweep_toy", "smoke", "gamma", tmp_path)
     assert list(merged.columns) == ["gamma", "seed", "metric", "value"]
     assert len(merged) == 2 * 3
-    aggregated = sweep.aggregate(merged)
+    aggregated = aggregate(merged)
     assert list(aggregated["n_seeds"]) == [3, 3]
     assert aggregated["iqm"].tolist() == pytest.approx([0.8, 0.89])
 
-    assert sweep.point_metrics({"metrics": {"a": 1, "b": "x", "c": True, "d": 2.5}}) == [
+    assert sweep_merge.point_metrics({"metrics": {"a": 1, "b": "x", "c": True, "d": 2.5}}) == [
         {"metric": "a", "value": 1},
         {"metric": "d", "value": 2.5},
     ]
-    assert sweep.point_metrics({"metrics": {"a": 1}, "sweep_metrics": {"z": 3}}) == [
+    assert sweep_merge.point_metrics({"metrics": {"a": 1}, "sweep_metrics": {"z": 3}}) == [
         {"metric": "z", "value": 3}
     ]
     with pytest.raises(ValueError, match="need 'metric' and 'value'"):
-        sweep.point_metrics({"sweep_metrics": [{"metric": "a"}]})
+        sweep_merge.point_metrics({"sweep_metrics": [{"metric": "a"}]})
 
 
 def test_merge_of_a_sweep_that_never_ran_names_the_sweeps_there_are(toy, tmp_path):
-    assert sweep.load_merged("sweep_toy", "smoke", "nope", tmp_path) is None
+    assert sweep_merge.load_merged("sweep_toy", "smoke", "nope", tmp_path) is None
     with pytest.raises(ParameterError, match="name: no sweep 'nope' has run"):
-        sweep.merge("sweep_toy", "smoke", "nope", tmp_path)
+        sweep_merge.merge("sweep_toy", "smoke", "nope", tmp_path)
 
 
 def test_a_papers_sweep_plotter_replaces_the_generic_figure(toy, tmp_path, monkeypatch):
@@ -410,7 +412,7 @@ def test_a_papers_sweep_plotter_replaces_the_generic_figure(toy, tmp_path, monke
 
     monkeypatch.setattr(sys.modules[__name__], "plotter", plotter, raising=False)
     paper = dataclasses.replace(toy, sweep_plotter=f"{__name__}:plotter")
-    _, written = sweep.write_merged(paper, "smoke", "gamma", tmp_path)
+    _, written = sweep_merge.write_merged(paper, "smoke", "gamma", tmp_path)
     assert seen == [(1, ["a"], definition.folder)]
     assert written[-1].name == "custom.png" and not (definition.folder / "sweep.png").exists()
 
@@ -431,16 +433,15 @@ def test_training_workers_take_their_torch_threads_from_the_environment(monkeypa
 def test_a_book_notebook_sweeps_at_smoke_and_its_figure_reads_the_merge(tmp_path):
     # the DQN notebook itself, 2 x 2 at the smoke profile: its rows carry their own seed column
     # (equal to the grid's), and its paper's plotter draws the Figs. 14/17 analogue
-    from roughnav.papers import dqn_object_search as dq
 
     rc = main(["sweep", "dqn_object_search", "--profile", "smoke", "--grid", "gamma=0.9,0.99",
                "--grid", "seed=0..1", "--jobs", "2", "--results-dir", str(tmp_path),
                "--no-progress"])  # fmt: skip
     assert rc == 0
-    merged = sweep.load_merged("dqn_object_search", "smoke", "gamma-seed", tmp_path)
+    merged = sweep_merge.load_merged("dqn_object_search", "smoke", "gamma-seed", tmp_path)
     goals = merged[merged["metric"] == "test_goals_mean"]
     assert len(goals) == 2 * 2 * 2 and set(goals["agent"]) == {"dqn", "ddqn"}
-    table = dq.gamma_table(merged)
+    table = dqn_analysis.gamma_table(merged)
     assert len(table) == 4 and set(table["seeds"]) == {2}
     assert (
         tmp_path / "dqn_object_search/smoke/sweeps/gamma-seed/fig14_17_gamma_sweep.png"
@@ -450,14 +451,14 @@ def test_a_book_notebook_sweeps_at_smoke_and_its_figure_reads_the_merge(tmp_path
 def test_merge_refuses_rows_that_contradict_their_point(toy, tmp_path):
     definition, options, jobs = define(["seed=0..1"], tmp_path, jobs=1)
     quiet(definition, jobs, options, executor=seeded_executor)
-    merged = sweep.merge("sweep_toy", "smoke", "seed", tmp_path)
+    merged = sweep_merge.merge("sweep_toy", "smoke", "seed", tmp_path)
     assert list(merged["seed"]) == [0, 1]  # a row repeating its point's seed is fine
     point = tmp_path / "sweep_toy/smoke/sweeps/seed/seed=1"
     data = json.loads((point / "metrics.json").read_text())
     data["sweep_metrics"] = [{"metric": "score", "value": 1.0, "seed": 7}]
     (point / "metrics.json").write_text(json.dumps(data))
     with pytest.raises(ValueError, match="contradict"):
-        sweep.merge("sweep_toy", "smoke", "seed", tmp_path)
+        sweep_merge.merge("sweep_toy", "smoke", "seed", tmp_path)
 
 
 def seeded_executor(job, out_dir, progress):
@@ -468,9 +469,9 @@ def seeded_executor(job, out_dir, progress):
 
 
 def test_load_merged_before_any_run_hints_how_to_run_the_sweep(tmp_path, capsys):
-    assert sweep.load_merged("sweep_toy", "smoke", "gamma", tmp_path) is None
+    assert sweep_merge.load_merged("sweep_toy", "smoke", "gamma", tmp_path) is None
     assert capsys.readouterr().out == ""
-    assert sweep.load_merged("sweep_toy", "smoke", "gamma", tmp_path, hint=True) is None
+    assert sweep_merge.load_merged("sweep_toy", "smoke", "gamma", tmp_path, hint=True) is None
     assert capsys.readouterr().out.strip() == (
         "no merged gamma sweep at profile 'smoke' yet; run: "
         "roughnav sweep sweep_toy --name gamma --profile smoke"

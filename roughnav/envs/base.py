@@ -1,8 +1,9 @@
 """The shared goal-reaching navigation env: robot + world + sensors + task.
 
 :class:`NavEnv` owns the episode logic every navigation task shares — seeding, placing the robot
-and the goal, turning a normalised action into the robot's command, advancing the world, the
-reward terms, termination — and leaves the scene and the observation to thin subclasses
+and the goal, turning the action into the robot's command (an
+:class:`~roughnav.envs.actions.ActionMap`), advancing the world, the reward terms, termination —
+and leaves the scene and the observation to thin subclasses
 (:class:`~roughnav.envs.flat.FlatNavEnv`, :class:`~roughnav.envs.rough.RoughTerrainNavEnv`).
 A paper's env is a registered preset of one of those with its own parts.
 """
@@ -19,6 +20,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import EzPickle
 
+from roughnav.envs.actions import ActionMap, ContinuousAffine
 from roughnav.envs.rewards import ProgressReward, RewardFunction, StepContext
 from roughnav.sim.robots import Robot, RobotState
 from roughnav.sim.sensors import wrap_angle
@@ -65,13 +67,22 @@ RobotFactory = Callable[[World], Robot]
 class NavEnv(EzPickle, gym.Env):
     """Drive a robot to a goal; subclasses build the scene and the observation.
 
-    The action is two numbers in [-1, 1] mapped linearly onto the robot's command range
-    (``command_low`` .. ``command_high``), e.g. (v, omega). ``terminated`` is set on reaching
-    the goal (unless ``continue_after_goal``), on a collision, a flip or when stuck;
-    ``truncated`` only comes from the time limit given at registration.
+    The action becomes the robot's command through ``action_map`` (an
+    :class:`~roughnav.envs.actions.ActionMap`; default
+    :class:`~roughnav.envs.actions.ContinuousAffine`: two numbers in [-1, 1] mapped linearly
+    onto the robot's command range ``command_low`` .. ``command_high``, e.g. (v, omega)); its
+    ``space`` is the ``action_space``. ``terminated`` is set on reaching the goal (unless
+    ``continue_after_goal``), on a collision, a flip or when stuck; ``truncated`` only comes
+    from the time limit given at registration. A task with other rules overrides
+    :meth:`_outcome`, not :meth:`step`.
 
     ``info`` carries ``reward_<term>`` for every reward term (they sum to the reward),
     ``is_success``, ``collision``, ``flipped``, ``stuck``, ``distance``, ``goals_reached``.
+
+    Pickling (and ``copy.deepcopy``) goes through :class:`~gymnasium.utils.EzPickle`, which
+    re-creates the env by its constructor: every concrete subclass calls
+    ``EzPickle.__init__(self, **its own constructor arguments)`` after ``super().__init__``,
+    so the outermost class's arguments are the ones recorded.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
@@ -82,17 +93,9 @@ class NavEnv(EzPickle, gym.Env):
         robot: RobotFactory,
         task: GoalTask,
         physics: PhysicsSpec,
+        action_map: ActionMap | None = None,
         render_mode: str | None = None,
-        **ezpickle_kwargs: Any,
     ) -> None:
-        EzPickle.__init__(
-            self,
-            robot=robot,
-            task=task,
-            physics=physics,
-            render_mode=render_mode,
-            **ezpickle_kwargs,
-        )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode: {render_mode!r} not allowed; allowed: "
@@ -110,9 +113,9 @@ class NavEnv(EzPickle, gym.Env):
         )
         self.robot: Robot | None = None
         self._goal = (0.0, 0.0)
-        self._command_map = ((-1.0, -1.0), (2.0, 2.0))
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self._last_action = np.zeros(2, dtype=np.float32)
+        self.action_map: ActionMap = ContinuousAffine() if action_map is None else action_map
+        self.action_space = self.action_map.space
+        self._last_action = self.action_map.no_action()
         self._distance = 0.0
         self._goals_reached = 0
         self._recent: list[tuple[float, float]] = []
@@ -159,15 +162,11 @@ class NavEnv(EzPickle, gym.Env):
         self._build_scene(rng)
         if self.robot is None:
             self.robot = self._robot_factory(self.world)
-            low, high = self.robot.command_low, self.robot.command_high
-            self._command_map = (
-                (float(low[0]), float(low[1])),
-                (float(high[0] - low[0]), float(high[1] - low[1])),
-            )
+            self.action_map = self.action_map.bind(self.robot)
         (x, y, yaw), goal = self._sample_start_goal(rng)
         self.robot.reset(x, y, yaw, z=self._ground_z(x, y))
         self.goal = goal
-        self._last_action = np.zeros(2, dtype=np.float32)
+        self._last_action = self.action_map.no_action()
         self._goals_reached = 0
         state = self.robot.state()
         self._distance = self._goal_distance(state)
@@ -175,19 +174,32 @@ class NavEnv(EzPickle, gym.Env):
         obs = self._observe(state)
         return obs, {"distance": self._distance, "goal": self.goal.copy()}
 
-    def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         assert self.robot is not None, "call reset() before step()"
-        robot = self.robot
-        a0 = min(max(float(action[0]), -1.0), 1.0)
-        a1 = min(max(float(action[1]), -1.0), 1.0)
-        (lo0, lo1), (span0, span1) = self._command_map
-        u0 = lo0 + 0.5 * (a0 + 1.0) * span0
-        u1 = lo1 + 0.5 * (a1 + 1.0) * span1
-        robot.apply(u0, u1)
-        self._last_action = np.array([a0, a1], dtype=np.float32)
+        command = self.action_map.command(action)
+        self.robot.apply(*command.tolist())
+        self._last_action = self.action_map.normalise(action)
         self.world.step()
+        state = self.robot.state()
+        terms, terminated, extra = self._outcome(state, action, command)
+        obs = self._observe(state)
+        info: dict[str, Any] = {f"reward_{name}": value for name, value in terms.items()}
+        info.update(extra)
+        return obs, float(sum(terms.values())), bool(terminated), False, info
 
-        state = robot.state()
+    def _outcome(
+        self, state: RobotState, action: Any, command: np.ndarray
+    ) -> tuple[dict[str, float], bool, dict[str, Any]]:
+        """Judge one step: its reward terms, whether it ends the episode, and ``info``'s
+        entries beside the terms.
+
+        Called by :meth:`step` after the world advanced to ``state`` under ``command`` (the
+        action map's command for ``action``) and before the observation is taken, so a goal
+        drawn here is the one observed. This is the goal task of :class:`GoalTask`.
+        """
+        robot = self.robot
+        assert robot is not None
+        u0, u1 = float(command[0]), float(command[1])
         prev_distance, distance = self._distance, self._goal_distance(state)
         clearance = self._clearance(state)
         reached = distance < self.task.goal_radius
@@ -210,7 +222,6 @@ class NavEnv(EzPickle, gym.Env):
             dt=self.world.control_dt,
         )
         terms = self.task.reward(ctx)
-        reward = float(sum(terms.values()))
         if reached:
             self._goals_reached += 1
         terminated = collided or flipped or stuck or (reached and not self.task.continue_after_goal)
@@ -218,17 +229,15 @@ class NavEnv(EzPickle, gym.Env):
             self.goal = self._sample_goal(self.np_random, state.x, state.y)
             distance = self._goal_distance(state)
         self._distance = distance
-        obs = self._observe(state)
-        info: dict[str, Any] = {f"reward_{name}": value for name, value in terms.items()}
-        info.update(
-            is_success=bool(reached),
-            collision=bool(collided),
-            flipped=bool(flipped),
-            stuck=bool(stuck),
-            distance=float(distance),
-            goals_reached=self._goals_reached,
-        )
-        return obs, reward, bool(terminated), False, info
+        info = {
+            "is_success": bool(reached),
+            "collision": bool(collided),
+            "flipped": bool(flipped),
+            "stuck": bool(stuck),
+            "distance": float(distance),
+            "goals_reached": self._goals_reached,
+        }
+        return terms, bool(terminated), info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

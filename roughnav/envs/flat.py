@@ -7,7 +7,9 @@ import math
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils import EzPickle
 
+from roughnav.envs.actions import ActionMap
 from roughnav.envs.base import GoalTask, NavEnv, PhysicsSpec, RobotFactory
 from roughnav.sim.arenas import Arena, ArenaSpec, Layout, generate_layout, named_layout
 from roughnav.sim.robots import DiffDrive, RobotState
@@ -28,13 +30,20 @@ class FlatNavEnv(NavEnv):
     :class:`~roughnav.sim.sensors.Lidar2D` (``lidar``) and a :class:`GoalTask` (``task``).
 
     ## Action Space
-    ``Box(-1, 1, (2,))``, mapped linearly onto the robot's command range, e.g. (v, omega).
+    ``action_map.space`` (:mod:`roughnav.envs.actions`); by default ``Box(-1, 1, (2,))``,
+    clipped and mapped linearly onto the robot's command range, e.g. (v, omega)
+    (:class:`~roughnav.envs.actions.ContinuousAffine`).
 
     ## Observation Space
-    ``Box((n_beams + 4,))``, float32, in this order:
-    ``ranges / max_range`` (n_beams values in [0, 1]), ``goal distance / distance_scale``
-    clipped to [0, 1], ``goal bearing / pi`` in [-1, 1], and the previous action (2 values in
-    [-1, 1]).
+    ``Box((n_beams + 4,))``, float32, with ``n = lidar.n_beams`` and beam angles in the robot
+    frame (counter-clockwise, see :class:`~roughnav.sim.sensors.Lidar2D`):
+
+    | Index | Observation | Unit | Range |
+    |---|---|---|---|
+    | 0 .. n-1 | beam ranges / ``max_range`` | m / max_range | [min_range / max_range, 1] |
+    | n | goal distance / ``distance_scale``, clipped | m / distance_scale | [0, 1] |
+    | n+1 | goal bearing in the robot frame (left positive) / pi | rad / pi | (-1, 1] |
+    | n+2, n+3 | previous action (the action map's ``normalise``; 0 after a reset) | 1 | [-1, 1] |
 
     ## Rewards
     ``task.reward`` (default :class:`~roughnav.envs.rewards.ProgressReward`); every term is in
@@ -48,13 +57,14 @@ class FlatNavEnv(NavEnv):
 
     ## Episode End
     Terminated on reaching the goal (unless ``task.continue_after_goal``), on a collision (the
-    footprint closer than ``task.collision_margin`` to an obstacle or a wall), or when stuck;
-    truncated by the registration's ``max_episode_steps``.
+    footprint closer than ``task.collision_margin`` to an obstacle or a wall), on a flip, or
+    when stuck (``task.stuck_steps``); truncated by the registration's ``max_episode_steps``.
 
     ## Arguments
     ``arena``, ``robot``, ``lidar``, ``task``, ``physics``, ``new_layout_each_episode``,
     ``layout_seed``, ``start_clearance``, ``distance_scale`` (None: the arena's diagonal),
-    ``render_mode``.
+    ``action_map`` (None: :class:`~roughnav.envs.actions.ContinuousAffine` onto the robot's
+    command range), ``render_mode``.
     """
 
     def __init__(
@@ -69,19 +79,25 @@ class FlatNavEnv(NavEnv):
         layout_seed: int | None = None,
         start_clearance: float = 0.25,
         distance_scale: float | None = None,
+        action_map: ActionMap | None = None,
         render_mode: str | None = None,
     ) -> None:
         super().__init__(
+            robot=robot, task=task, physics=physics, action_map=action_map, render_mode=render_mode
+        )
+        EzPickle.__init__(
+            self,
+            arena=arena,
             robot=robot,
+            lidar=lidar,
             task=task,
             physics=physics,
-            render_mode=render_mode,
-            arena=arena,
-            lidar=lidar,
             new_layout_each_episode=new_layout_each_episode,
             layout_seed=layout_seed,
             start_clearance=start_clearance,
             distance_scale=distance_scale,
+            action_map=action_map,
+            render_mode=render_mode,
         )
         self.arena_spec = arena
         random_layout = isinstance(arena, ArenaSpec) and layout_seed is None

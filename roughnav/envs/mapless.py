@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from gymnasium.utils import EzPickle
 
 from roughnav.envs.base import GoalTask, PhysicsSpec
 from roughnav.envs.flat import FlatNavEnv
@@ -134,19 +135,82 @@ def world_arena(world: str) -> dict[str, Any]:
 
 
 class MaplessNavEnv(FlatNavEnv):
-    """``FlatNavEnv`` with the parts of Yuan's paper; see the module docstring.
+    """``FlatNavEnv`` with the parts of Yuan's paper (``roughnav/MaplessNav-v0``).
 
-    Observation (14,): ten ranges / 3.5 m over the front 180 degrees (beam 0 at -90 degrees,
-    the robot's right), target distance / arena diagonal, target bearing / pi, previous
-    action (2,) in [-1, 1] (the previous (v, omega), normalised). Action (2,) in [-1, 1]:
-    ``v = 0.25 (a0 + 1)`` in [0, 0.5] m/s — an affine map of tanh, which equals a sigmoid
-    output (the paper's linear-velocity activation) — and ``omega = 0.5 a1`` rad/s.
-    Collision is the paper's ``min x_t < c_o`` evaluated on the exact distance from the
-    robot's centre to the nearest obstacle (a dense 360 degree scan), not on the ten sparse
-    beams, so an obstacle between two beams still counts. ``layout`` replaces the world's
-    arena with an explicit one (the Fig. 6 probes). ``min_speed`` > 0 is a speed floor: the
-    action then maps onto v in [min_speed, 0.5] m/s (``v = min_speed + (0.5 - min_speed)
-    (a0 + 1) / 2``), the robot's command range.
+    ## Description
+    A TurtleBot-like kinematic diff drive (radius 0.105 m) that never reverses drives to
+    targets in a walled 4 x 4 m arena, seeing ten range findings over its front 180 degrees,
+    the target in polar coordinates and its previous action: the 14-D state of Tai et al.
+    (Sec. III-A). Targets respawn on arrival, so an episode collects as many as it can.
+    ``world`` picks the arena: the curriculum's ``"a"`` (walls only, Fig. 2a) and ``"b"``
+    (four corner cubes, Fig. 2b), the evaluation worlds ``"unseen1"``, ``"unseen2"`` (fixed
+    random layouts, Fig. 4) and ``"moving"`` (the corner cubes plus a cube crossing the arena
+    at 0.2 m/s, Fig. 6), and ``"b_random"`` (five random obstacles redrawn every episode; a
+    training world of ours, not the paper's). One action per 0.1 s.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``, clipped to [-1, 1] and mapped affinely onto the robot's
+    command range (:class:`~roughnav.envs.actions.ContinuousAffine`). ``v`` is an affine map
+    of tanh, which equals a sigmoid output (the paper's linear-velocity activation):
+
+    | Index | Action | Unit | Range |
+    |---|---|---|---|
+    | 0 | forward speed v = min_speed + (0.5 - min_speed) (a0 + 1) / 2 | m/s | [min_speed, 0.5] |
+    | 1 | yaw rate omega = 0.5 a1 (counter-clockwise positive) | rad/s | [-0.5, 0.5] |
+
+    ## Observation Space
+    ``Box((14,), float32)``. Beam angles are in the robot frame, counter-clockwise from
+    straight ahead; a range is clipped to [0.12, 3.5] m and divided by 3.5 m (authors' code,
+    environment.py line 189). The space's bounds are [0, 1] for the ranges and the distance,
+    [-1, 1] for the rest.
+
+    | Index | Observation | Unit | Range |
+    |---|---|---|---|
+    | 0 | beam 0 range, at -90°, right | m / 3.5 m | [0.034, 1] |
+    | 1 | beam 1 range, at -70° | m / 3.5 m | [0.034, 1] |
+    | 2 | beam 2 range, at -50° | m / 3.5 m | [0.034, 1] |
+    | 3 | beam 3 range, at -30° | m / 3.5 m | [0.034, 1] |
+    | 4 | beam 4 range, at -10° | m / 3.5 m | [0.034, 1] |
+    | 5 | beam 5 range, at +10° | m / 3.5 m | [0.034, 1] |
+    | 6 | beam 6 range, at +30° | m / 3.5 m | [0.034, 1] |
+    | 7 | beam 7 range, at +50° | m / 3.5 m | [0.034, 1] |
+    | 8 | beam 8 range, at +70° | m / 3.5 m | [0.034, 1] |
+    | 9 | beam 9 range, at +90°, left | m / 3.5 m | [0.034, 1] |
+    | 10 | target distance / 5.66 m (the arena's diagonal), clipped | m / 5.66 m | [0, 1] |
+    | 11 | target bearing in the robot frame (left positive) / pi | rad / pi | (-1, 1] |
+    | 12 | previous action a0 (the previous v, normalised; 0 after a reset) | 1 | [-1, 1] |
+    | 13 | previous action a1 (the previous omega, normalised; 0 after a reset) | 1 | [-1, 1] |
+
+    ## Rewards
+    :class:`TaiReward`, Sec. III-C: r = 120 if d_t < c_d; -100 if min x_t < c_o; else
+    500 (d_(t-1) - d_t), with c_d = ``arrive_distance`` and c_o = 0.2 m. Terms in ``info``
+    (exactly one is non-zero each step; an arrival outranks a collision in the same step):
+    ``reward_arrive``, ``reward_collision``, ``reward_progress``. After an arrival the
+    progress counts from the new target.
+
+    ## Starting State
+    A uniformly drawn free point at least 0.255 m (the radius plus 0.15 m) from every
+    obstacle and wall, the heading uniform in [-pi, pi); the target a free point at least
+    0.5 m from the start. A moving obstacle starts at its first waypoint. The previous
+    action is 0.
+
+    ## Episode End
+    Terminated on a collision: the paper's min x_t < c_o evaluated on the exact distance from
+    the robot's centre to the nearest obstacle or wall (a dense 360 degree scan), < 0.2 m, not
+    on the ten sparse beams, so an obstacle between two beams still counts. Reaching a target
+    (centre within ``arrive_distance``) does not end it: ``is_success`` is set, a new target
+    is drawn (free, >= 0.5 m away) and ``goals_reached`` counts up. Truncated after 250 steps
+    (authors' code, ddpg_stage_1.py line 72). ``info`` also has ``flipped`` and ``stuck``
+    (always False here) and ``distance`` (m, to the current target).
+
+    ## Arguments
+    * ``world``: one of :data:`WORLDS` (default ``"a"``; the registration's too).
+    * ``arrive_distance``: c_d, the target radius (m, default 0.2).
+    * ``layout``: an explicit :class:`~roughnav.sim.arenas.Layout` replacing the world's
+      arena (the Fig. 6 probes).
+    * ``min_speed``: a speed floor in [0, 0.5) m/s: the action maps onto v in
+      [min_speed, 0.5] m/s, the robot's command range (default 0: the paper's).
+    * ``render_mode``: ``"rgb_array"`` or ``"human"``.
     """
 
     def __init__(
@@ -182,13 +246,14 @@ class MaplessNavEnv(FlatNavEnv):
             start_clearance=0.15,
             render_mode=render_mode,
         )
-        self._ezpickle_kwargs = {
-            "world": world,
-            "arrive_distance": arrive_distance,
-            "layout": layout,
-            "min_speed": min_speed,
-            "render_mode": render_mode,
-        }
+        EzPickle.__init__(
+            self,
+            world=world,
+            arrive_distance=arrive_distance,
+            layout=layout,
+            min_speed=min_speed,
+            render_mode=render_mode,
+        )
 
     def _make_layout(self, rng: np.random.Generator) -> Layout:
         """A random world's layout, drawn again from the same generator (so still seeded) in

@@ -17,7 +17,9 @@ from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils import EzPickle
 
+from roughnav.envs.actions import DiscreteTable
 from roughnav.envs.base import GoalTask, PhysicsSpec
 from roughnav.envs.flat import FlatNavEnv
 from roughnav.sim.arenas import Layout, MovingObstacle, Obstacle
@@ -199,37 +201,97 @@ class ObjectSearchEnv(FlatNavEnv):
     """Search a 6 x 6 m arena for a red can, then drive to it (Lee & Yusuf, Processes 2022).
 
     ## Description
-    The robot starts at (0, 0) with a random heading; the can stands at a random free spot at
-    least 1 m away. Before the detector has seen it, the agent knows nothing of where it is;
-    once the detector reports it with confidence >= 0.70 it becomes the assumed goal
-    (:class:`GoalTracker`). Reaching the can (within 0.2 m) counts a goal and a new can
-    appears elsewhere; the episode goes on.
+    The robot (``roughnav/ObjectSearch-v0``; a TurtleBot-like kinematic diff drive, radius
+    0.105 m) starts at (0, 0) with a random heading; the can stands at a random free spot at
+    least 1 m away, in :func:`search_layout` (four static obstacles, two moving ones). Before
+    the detector has seen it, the agent knows nothing of where it is; once the detector
+    reports it with confidence >= 0.70 it becomes the assumed goal (:class:`GoalTracker`,
+    Sec. 3.4 (1)). Reaching the can counts a goal and a new can appears elsewhere; the
+    episode goes on.
 
     ## Action Space
-    ``Discrete(5)``: yaw rate 1.5, 0.75, 0, -0.75, -1.5 rad/s (counter-clockwise positive) at a
-    fixed 0.15 m/s, held for 0.36 s.
+    ``Discrete(5)`` (:class:`~roughnav.envs.actions.DiscreteTable`, Table 1): a yaw rate at
+    a fixed 0.15 m/s, held for 0.36 s. Yaw is counter-clockwise positive, so action 0 turns
+    left (Fig. 3; Table 1 writes -1.5 in a clockwise-positive convention).
+
+    | Action | v (m/s) | omega (rad/s) |
+    |---|---|---|
+    | 0 | 0.15 | 1.5 |
+    | 1 | 0.15 | 0.75 |
+    | 2 | 0.15 | 0 |
+    | 3 | 0.15 | -0.75 |
+    | 4 | 0.15 | -1.5 |
 
     ## Observation Space
-    ``Box((29,))``, float32, in physical units, eq. 7: 24 laser ranges (m, beam i at
-    -pi + 2 pi i / 24 in the robot frame, i.e. beam 0 straight back, counter-clockwise), the
-    detector's confidence this step, the distance (m) and bearing (rad) of the assumed goal
-    (5 and 0 while there is none), the smallest range (m) and its beam's bearing (rad).
+    ``Box((29,), float32)`` in physical units, the state of eq. 7. Beam angles are in the
+    robot frame, counter-clockwise from straight ahead; ranges are clipped to [0.12, 3.5] m
+    (3.5 m: nothing hit). The space's bounds are [0, 3.5] for the ranges and index 27.
+
+    | Index | Observation | Unit | Range |
+    |---|---|---|---|
+    | 0 | beam 0 range, at -180°, straight back | m | [0.12, 3.5] |
+    | 1 | beam 1 range, at -165° | m | [0.12, 3.5] |
+    | 2 | beam 2 range, at -150° | m | [0.12, 3.5] |
+    | 3 | beam 3 range, at -135° | m | [0.12, 3.5] |
+    | 4 | beam 4 range, at -120° | m | [0.12, 3.5] |
+    | 5 | beam 5 range, at -105° | m | [0.12, 3.5] |
+    | 6 | beam 6 range, at -90°, right | m | [0.12, 3.5] |
+    | 7 | beam 7 range, at -75° | m | [0.12, 3.5] |
+    | 8 | beam 8 range, at -60° | m | [0.12, 3.5] |
+    | 9 | beam 9 range, at -45° | m | [0.12, 3.5] |
+    | 10 | beam 10 range, at -30° | m | [0.12, 3.5] |
+    | 11 | beam 11 range, at -15° | m | [0.12, 3.5] |
+    | 12 | beam 12 range, at 0°, straight ahead | m | [0.12, 3.5] |
+    | 13 | beam 13 range, at +15° | m | [0.12, 3.5] |
+    | 14 | beam 14 range, at +30° | m | [0.12, 3.5] |
+    | 15 | beam 15 range, at +45° | m | [0.12, 3.5] |
+    | 16 | beam 16 range, at +60° | m | [0.12, 3.5] |
+    | 17 | beam 17 range, at +75° | m | [0.12, 3.5] |
+    | 18 | beam 18 range, at +90°, left | m | [0.12, 3.5] |
+    | 19 | beam 19 range, at +105° | m | [0.12, 3.5] |
+    | 20 | beam 20 range, at +120° | m | [0.12, 3.5] |
+    | 21 | beam 21 range, at +135° | m | [0.12, 3.5] |
+    | 22 | beam 22 range, at +150° | m | [0.12, 3.5] |
+    | 23 | beam 23 range, at +165° | m | [0.12, 3.5] |
+    | 24 | the detector's confidence in the can this step (0: not seen) | 1 | [0, 1] |
+    | 25 | distance to the assumed goal (5 while there is none) | m | [0, 8.49] |
+    | 26 | bearing of the assumed goal, left positive (0 while there is none) | rad | (-pi, pi] |
+    | 27 | the smallest of the 24 ranges | m | [0.12, 3.5] |
+    | 28 | the angle of the beam reading it (the first such beam) | rad | [-pi, 11 pi / 12] |
 
     ## Rewards
-    :class:`SearchReward`; terms ``reward_collision``, ``reward_goal``, ``reward_detection``,
-    ``reward_heading`` in ``info``.
+    :class:`SearchReward`, Sec. 3.4 (3); terms in ``info``:
+
+    * ``reward_collision``: -100 on a collision, and then no other term;
+    * ``reward_goal``: +100 on reaching the can;
+    * ``reward_detection``: +500 on the first step with the can assumed as the goal, once
+      per can (not again after a discarded goal);
+    * ``reward_heading``: otherwise, while a goal is assumed (and not reached), R_d R_theta
+      (eq. 13) with R_theta of eqs. 10-11 (:func:`heading_reward`: +5 for the action that
+      turns onto the goal, -5 facing away) and R_d = 2^(D_c / D_g) of eq. 12
+      (:func:`distance_factor`); 0 while searching.
 
     ## Starting State
-    (0, 0), heading uniform; can uniform over free space >= 1 m from the robot; moving
-    obstacles at the start of their paths.
+    The robot at (0, 0) at rest, its heading uniform in [-pi, pi); the can at a uniformly
+    drawn point at least 0.305 m (the radius plus 0.2 m) from every obstacle and wall and at
+    least 1 m from the robot; the moving obstacles at the start of their paths; no goal
+    assumed (the detector runs at the reset, so a can already in view may be assumed from
+    the start).
 
     ## Episode End
-    Terminated on a collision (the footprint within ``COLLISION_RANGE`` of the robot's centre
-    of an obstacle, checked on the exact geometry); truncated after 100 steps.
+    Terminated on a collision: the robot's centre within ``COLLISION_RANGE`` (0.13 m) of an
+    obstacle or wall, checked on the exact geometry (``collision``). Reaching the can (the
+    centre within 0.2 m, not in a colliding step) sets ``is_success``, counts
+    ``goals_reached`` and respawns the can; it does not end the episode. Truncated after
+    100 steps (Sec. 4). ``info`` also has ``distance`` (m, to the can), ``confidence``,
+    ``assumed_goal``, ``event`` (``"assumed"``, ``"discarded"`` or ``""``), ``target`` and
+    ``pose``.
 
     ## Arguments
-    ``detector``: an :class:`~roughnav.sim.sensors.ObjectDetector` factory (default the
-    geometric detector with confidence noise 0.05); ``layout``; ``render_mode``.
+    * ``detector``: an :class:`~roughnav.sim.sensors.ObjectDetector` factory (default the
+      geometric detector with confidence noise 0.05, mounted at :data:`CAMERA_MOUNT`).
+    * ``layout``: the arena (default :func:`search_layout`).
+    * ``render_mode``: ``"rgb_array"``.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 3}
@@ -256,16 +318,16 @@ class ObjectSearchEnv(FlatNavEnv):
             ),
             physics=PhysicsSpec(physics_hz=1.0 / CONTROL_DT, substeps=1),
             start_clearance=0.2,
+            action_map=DiscreteTable([(LINEAR_SPEED, rate) for rate in YAW_RATES]),
             render_mode=render_mode,
         )
-        self._ezpickle_kwargs = {"detector": detector, "layout": layout, "render_mode": render_mode}
+        EzPickle.__init__(self, detector=detector, layout=layout, render_mode=render_mode)
         factory = detector or functools.partial(
             GeometricDetector, mount=CAMERA_MOUNT, noise_std=0.05
         )
         self.detector: ObjectDetector = factory()
         self.reward_fn = SearchReward()
         self.tracker = GoalTracker()
-        self.action_space = gym.spaces.Discrete(len(YAW_RATES))
         low = np.concatenate([np.zeros(N_BEAMS), [0.0, 0.0, -math.pi, 0.0, -math.pi]]).astype(
             np.float32
         )
@@ -328,15 +390,11 @@ class ObjectSearchEnv(FlatNavEnv):
         info.update(self._info(state, ""))
         return self._observe(state), info
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        assert self.robot is not None, "call reset() before step()"
-        a = int(action)
-        if not 0 <= a < len(YAW_RATES):
-            raise ValueError(f"action must be in 0..{len(YAW_RATES) - 1}, got {action!r}")
-        self.robot.apply(LINEAR_SPEED, YAW_RATES[a])
-        self._last_action = np.array([1.0, YAW_RATES[a] / max(YAW_RATES)], dtype=np.float32)
-        self.world.step()
-        state = self.robot.state()
+    def _outcome(
+        self, state: RobotState, action: Any, command: np.ndarray
+    ) -> tuple[dict[str, float], bool, dict[str, Any]]:
+        """The search task of Sec. 3.4: arrival respawns the can, detection feeds the tracker,
+        :class:`SearchReward` pays; only a collision ends the episode."""
         collided = self._clearance(state) < self.task.collision_margin
         reached = not collided and (
             math.hypot(self.goal[0] - state.x, self.goal[1] - state.y) < GOAL_RADIUS
@@ -353,7 +411,7 @@ class ObjectSearchEnv(FlatNavEnv):
         self._detection_rewarded = self._detection_rewarded or first
         distance, bearing = self._assumed_polar(state)
         terms = self.reward_fn(
-            action=a,
+            action=int(action),
             collided=collided,
             reached=reached,
             first_detection=first,
@@ -362,10 +420,8 @@ class ObjectSearchEnv(FlatNavEnv):
             distance=distance,
             start_distance=self.tracker.start_distance,
         )
-        obs = self._observe(state)
-        info: dict[str, Any] = {f"reward_{name}": value for name, value in terms.items()}
-        info.update(is_success=reached, collision=collided, **self._info(state, event))
-        return obs, float(sum(terms.values())), collided, False, info
+        info = {"is_success": reached, "collision": collided, **self._info(state, event)}
+        return terms, collided, info
 
     def place(
         self, pose: tuple[float, float, float], target: tuple[float, float] | None = None

@@ -7,7 +7,9 @@ import math
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils import EzPickle
 
+from roughnav.envs.actions import ActionMap
 from roughnav.envs.base import GoalTask, NavEnv, PhysicsSpec, RobotFactory
 from roughnav.sim.robots import Jaguar4x4, RobotState
 from roughnav.sim.sensors import DepthCamera, Orientation
@@ -27,41 +29,70 @@ class RoughTerrainNavEnv(NavEnv):
     """Drive a 4x4 rough-terrain vehicle to a goal over unknown hills, valleys and rubble.
 
     ## Description
-    The terrain is a heightfield generated to a target traversable fraction for the robot's
-    climbing limits (the A3C paper trains at 70-90 %). Parts: a robot (default
-    :class:`~roughnav.sim.robots.Jaguar4x4`), the terrain (``terrain`` spec,
-    ``traversability``, ``max_slope_deg``, ``max_step_m``), a forward depth camera ray-cast
-    over the height array (``depth``), a robot-centred elevation map read from the height
-    array, the robot's orientation, and a :class:`GoalTask`.
+    ``roughnav/RoughTerrainNav-v0``. The terrain is a heightfield generated to a target
+    traversable fraction for the robot's climbing limits (the A3C paper trains at 70-90 %;
+    default 80 % of a 12.7 x 12.7 m field at 0.1 m resolution, a cell traversable below
+    ``max_slope_deg`` 25 degrees and ``max_step_m`` 0.15 m). Parts: a robot (default
+    :class:`~roughnav.sim.robots.Jaguar4x4`, a skid-steer under PyBullet contact that climbs,
+    slides and flips), the terrain (``terrain`` spec, ``traversability``, ``max_slope_deg``,
+    ``max_step_m``), a forward depth camera ray-cast over the height array (``depth``), a
+    robot-centred elevation map read from the height array, the robot's orientation, and a
+    :class:`GoalTask`. Physics at 240 Hz, 12 substeps: one action per 0.05 s.
 
     ## Action Space
-    ``Box(-1, 1, (2,))`` mapped onto (v, omega).
+    ``action_map.space``; by default ``Box(-1, 1, (2,), float32)``, clipped to [-1, 1] and
+    mapped affinely onto the robot's command range
+    (:class:`~roughnav.envs.actions.ContinuousAffine`), held for one control period:
+
+    | Index | Action | Unit | Range |
+    |---|---|---|---|
+    | 0 | commanded forward speed v = 1.2 a0 (the Jaguar's v_max) | m/s | [-1.2, 1.2] |
+    | 1 | commanded yaw rate omega = a1 (counter-clockwise positive) | rad/s | [-1, 1] |
 
     ## Observation Space
-    ``Dict``:
-    ``depth`` ``(1, H, W)`` depth / far in [0, 1];
-    ``elevation`` ``(1, cells, cells)`` heights relative to the ground under the robot divided
-    by ``elevation_scale``, clipped to [-1, 1] (row 0 ahead, column 0 left);
-    ``orientation`` ``(3,)`` roll, pitch and goal bearing, each / pi;
-    ``goal`` ``(1,)`` goal distance / ``distance_scale`` clipped to [0, 1].
+    ``Dict`` of float32 arrays. ``depth`` is the camera's z-depth (along the optical axis)
+    clipped to its [near, far] = [0.1, 8] m; the camera (default 84 x 84, 60 degrees wide)
+    sits at (0.3, 0, 0.5) m on the robot, pitched 0.25 rad down. ``elevation`` covers an
+    ``elevation_size_m`` (4 m) square around the robot in ``elevation_cells`` (84) cells,
+    row 0 farthest ahead, column 0 leftmost, heights relative to the ground under the robot.
+
+    | Key | Observation | Unit | Range |
+    |---|---|---|---|
+    | ``depth`` | ``(1, H, W)`` depth image / far | m / 8 m | [0.0125, 1] |
+    | ``elevation`` | ``(1, cells, cells)`` heights / elevation_scale, clipped | m / 1 m | [-1, 1] |
+    | ``orientation`` | ``(3,)`` roll, pitch, goal bearing (left +) / pi | rad / pi | [-1, 1] |
+    | ``goal`` | ``(1,)`` goal distance / 17.96 m (the diagonal), clipped | m / 17.96 m | [0, 1] |
+
+    (The pitch stays within [-0.5, 0.5].)
 
     ## Rewards
-    ``task.reward`` (default :class:`~roughnav.envs.rewards.ProgressReward`), terms in
-    ``info`` as ``reward_<term>``.
+    ``task.reward``, by default :class:`~roughnav.envs.rewards.ProgressReward` (Tai et al.,
+    IROS 2017, Eq. 3, with a time cost); each term is in ``info`` as ``reward_<term>`` and
+    they sum to the reward: ``goal`` +100 on reaching the goal; ``collision`` -100 on a flip
+    (open terrain has no obstacles to collide with); otherwise ``progress``
+    10 (d_prev - d), d the goal distance (m) after the step, and ``time`` -0.05.
 
     ## Starting State
-    Start and goal are drawn among traversable cells, ``task.min_goal_distance`` to
-    ``task.max_goal_distance`` apart, the vehicle dropped just above the ground. With
-    ``new_terrain_each_episode`` the terrain is regenerated at every reset.
+    With ``new_terrain_each_episode`` (the default) the terrain is regenerated from the
+    episode's generator at every reset. Start and goal are drawn among traversable cells at
+    least 1 m from the terrain's edge, ``task.min_goal_distance`` to
+    ``task.max_goal_distance`` (3 to 8 m) apart; the heading is uniform in [-pi, pi) and the
+    vehicle is dropped at rest 0.05 m above the ground.
 
     ## Episode End
-    Terminated on reaching the goal, on flipping over (tilt beyond 75 degrees) or when stuck
-    (``task.stuck_steps``); truncated by ``max_episode_steps``.
+    Terminated on reaching the goal (the base within 0.5 m, ``is_success``), on flipping
+    over (tilt beyond 75 degrees, ``flipped``) or when stuck (moved less than 0.05 m over
+    the last ``task.stuck_steps`` = 50 steps, ``stuck``); ``collision`` is always False.
+    Truncated after 500 steps (the registration's ``max_episode_steps``). ``info`` also has
+    ``distance`` (m) and ``goals_reached``.
 
     ## Arguments
-    ``terrain``, ``traversability``, ``max_slope_deg``, ``max_step_m``, ``robot``, ``depth``,
+    ``terrain``, ``traversability``, ``max_slope_deg``, ``max_step_m``, ``robot``, ``depth``
+    (a :class:`~roughnav.sim.sensors.DepthCamera` factory; its size sets H, W),
     ``elevation_cells``, ``elevation_size_m``, ``elevation_scale``, ``task``, ``physics``,
-    ``new_terrain_each_episode``, ``render_mode``.
+    ``new_terrain_each_episode``, ``action_map`` (None:
+    :class:`~roughnav.envs.actions.ContinuousAffine` onto the robot's command range),
+    ``render_mode`` (``"rgb_array"`` or ``"human"``).
     """
 
     def __init__(
@@ -83,22 +114,28 @@ class RoughTerrainNavEnv(NavEnv):
         ),
         physics: PhysicsSpec = PhysicsSpec(physics_hz=240.0, substeps=12),
         new_terrain_each_episode: bool = True,
+        action_map: ActionMap | None = None,
         render_mode: str | None = None,
     ) -> None:
         super().__init__(
-            robot=robot,
-            task=task,
-            physics=physics,
-            render_mode=render_mode,
+            robot=robot, task=task, physics=physics, action_map=action_map, render_mode=render_mode
+        )
+        EzPickle.__init__(
+            self,
             terrain=terrain,
             traversability=traversability,
             max_slope_deg=max_slope_deg,
             max_step_m=max_step_m,
+            robot=robot,
             depth=depth,
             elevation_cells=elevation_cells,
             elevation_size_m=elevation_size_m,
             elevation_scale=elevation_scale,
+            task=task,
+            physics=physics,
             new_terrain_each_episode=new_terrain_each_episode,
+            action_map=action_map,
+            render_mode=render_mode,
         )
         if not 0.0 < traversability < 1.0:
             raise ValueError(f"traversability: must be in (0, 1), got {traversability!r}")

@@ -35,12 +35,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
+from gymnasium.utils import EzPickle
 
 from roughnav.envs.base import GoalTask, PhysicsSpec
 from roughnav.envs.flat import FlatNavEnv
 from roughnav.envs.rewards import StepContext
-from roughnav.sim.arenas import ArenaSpec
+from roughnav.sim.arenas import ArenaSpec, generate_layout
 from roughnav.sim.robots import Husky, IcrKinematicModel, KinematicSkidSteer, RobotState
 from roughnav.sim.sensors import Lidar2D, sector_min
 
@@ -188,21 +190,100 @@ def make_robot(
 
 
 class SkidSteerNavEnv(FlatNavEnv):
-    """``FlatNavEnv`` with the parts of Júnior et al.'s paper; see the module docstring.
+    """``FlatNavEnv`` with the parts of Júnior et al.'s paper (``roughnav/SkidSteerNav-v0``).
 
-    Observation (24,) float32: sector minima / 10 m (20 values in [0, 1]), goal distance /
-    10 m clipped to [0, 1], goal bearing / π in [−1, 1] (positive to the left), previous
-    action (2 values in [−1, 1]). ``info`` adds ``clearance`` (m from the robot's centre to
-    the nearest obstacle) and ``goal_sigma`` (σ of this episode's goal draw).
+    ## Description
+    A Husky-sized skid-steer robot drives to goals drawn around its start in one of three
+    fixed worlds (Sec. III-C): ``"A"`` 24 x 28 m sparse, ``"B"`` 20 x 20 m denser, ``"C"``
+    14 x 14 m with two partition walls whose 2.2 m gaps are the narrow passages. ``robot``
+    picks how it moves: ``"husky"`` (the Clearpath Husky under PyBullet wheel-ground contact,
+    slipping whenever it turns), ``"icr"`` (kinematic, the ICR model of Mandow et al.,
+    eqs. 2-5, with ``icr_model``'s parameters, commands inverted through the model) or
+    ``"diffdrive"`` (kinematic, the ideal differential drive of eq. 1). It sees a 360 degree
+    scan reduced to 20 sectors, the goal in polar coordinates and its previous action
+    (Sec. III-B). One action per 0.1 s (Cimurs' ``TIME_DELTA``).
 
-    Args:
-        world: ``"A"``, ``"B"`` or ``"C"``.
-        robot: one of :data:`ROBOTS`.
-        goal_sigma: (σ_start, σ_end) of the goal curriculum (m).
-        curriculum_episodes: episodes over which σ grows; 0 draws every goal at σ_end (the
-            test distribution).
-        icr_model: the ICR parameters of ``robot="icr"``.
-        physics_hz: physics rate of the Husky (Hz); the kinematic robots need no substeps.
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``, clipped to [-1, 1] and mapped affinely onto the robot's
+    command range (:class:`~roughnav.envs.actions.ContinuousAffine`), eqs. 7 and 10; reverse
+    is allowed, as eq. 7 reads:
+
+    | Index | Action | Unit | Range |
+    |---|---|---|---|
+    | 0 | commanded forward speed v = v_max a0 (v_max 1 m/s, Cimurs) | m/s | [-1, 1] |
+    | 1 | commanded yaw rate omega = omega_max a1 (counter-clockwise positive) | rad/s | [-1, 1] |
+
+    ## Observation Space
+    ``Box((24,), float32)``. A :data:`SCAN_BEAMS`-beam scan (beam i at -180 + 3 i degrees in
+    the robot frame, counter-clockwise from straight ahead, 0.45 m high, ranges clipped to
+    [0.12, 10] m) is reduced to 20 sectors of six beams, each the minimum of its beams
+    (:func:`~roughnav.sim.sensors.sector_min`), divided by the 10 m range. The space's bounds
+    are [0, 1] for the sectors and the distance, [-1, 1] for the rest.
+
+    | Index | Observation | Unit | Range |
+    |---|---|---|---|
+    | 0 | sector 0 minimum, beams at -180° .. -165° | m / 10 m | [0.012, 1] |
+    | 1 | sector 1 minimum, beams at -162° .. -147° | m / 10 m | [0.012, 1] |
+    | 2 | sector 2 minimum, beams at -144° .. -129° | m / 10 m | [0.012, 1] |
+    | 3 | sector 3 minimum, beams at -126° .. -111° | m / 10 m | [0.012, 1] |
+    | 4 | sector 4 minimum, beams at -108° .. -93° | m / 10 m | [0.012, 1] |
+    | 5 | sector 5 minimum, beams at -90° .. -75° | m / 10 m | [0.012, 1] |
+    | 6 | sector 6 minimum, beams at -72° .. -57° | m / 10 m | [0.012, 1] |
+    | 7 | sector 7 minimum, beams at -54° .. -39° | m / 10 m | [0.012, 1] |
+    | 8 | sector 8 minimum, beams at -36° .. -21° | m / 10 m | [0.012, 1] |
+    | 9 | sector 9 minimum, beams at -18° .. -3° | m / 10 m | [0.012, 1] |
+    | 10 | sector 10 minimum, beams at 0° .. +15° | m / 10 m | [0.012, 1] |
+    | 11 | sector 11 minimum, beams at +18° .. +33° | m / 10 m | [0.012, 1] |
+    | 12 | sector 12 minimum, beams at +36° .. +51° | m / 10 m | [0.012, 1] |
+    | 13 | sector 13 minimum, beams at +54° .. +69° | m / 10 m | [0.012, 1] |
+    | 14 | sector 14 minimum, beams at +72° .. +87° | m / 10 m | [0.012, 1] |
+    | 15 | sector 15 minimum, beams at +90° .. +105° | m / 10 m | [0.012, 1] |
+    | 16 | sector 16 minimum, beams at +108° .. +123° | m / 10 m | [0.012, 1] |
+    | 17 | sector 17 minimum, beams at +126° .. +141° | m / 10 m | [0.012, 1] |
+    | 18 | sector 18 minimum, beams at +144° .. +159° | m / 10 m | [0.012, 1] |
+    | 19 | sector 19 minimum, beams at +162° .. +177° | m / 10 m | [0.012, 1] |
+    | 20 | goal distance / 10 m, clipped | m / 10 m | [0, 1] |
+    | 21 | goal bearing in the robot frame (left positive) / pi | rad / pi | (-1, 1] |
+    | 22 | previous action a0 (0 after a reset) | 1 | [-1, 1] |
+    | 23 | previous action a1 (0 after a reset) | 1 | [-1, 1] |
+
+    ## Rewards
+    :class:`Td3Reward`, eq. 11: r = +100 if the goal is reached; -100 on a collision; else
+    1/d + cos theta + v - abs(omega), d the goal distance after the step (m), theta the
+    heading error (rad), v and omega the commanded velocities. Terms in ``info``:
+    ``reward_goal``, ``reward_collision`` (also on a flip), ``reward_distance`` (1/d),
+    ``reward_heading`` (cos theta), ``reward_speed`` (v), ``reward_turn`` (-abs(omega)); a
+    goal reached in a colliding step counts as the goal (Cimurs' ``get_reward``).
+
+    ## Starting State
+    The world's fixed layout (:data:`WORLD_SPECS`, drawn with :data:`WORLD_LAYOUT_SEEDS`). The
+    start is a uniformly drawn point at least 1 m (:data:`FREE_CLEARANCE`) from every
+    obstacle and wall, the heading uniform in [-pi, pi), the robot at rest; the goal is the
+    start plus an isotropic Gaussian offset of sigma (:class:`GoalCurriculum`, Sec. III-E:
+    growing linearly from ``goal_sigma[0]`` to ``goal_sigma[1]`` over
+    ``curriculum_episodes`` episodes, counted by this env's resets), redrawn until it is as
+    free and at least 1 m away (after 2000 draws: any free point). The previous action is 0.
+
+    ## Episode End
+    Terminated when the robot's centre comes within 0.5 m of the goal (``is_success``,
+    Sec. III-D), within 0.7 m of an obstacle or wall (``collision``, the distance from the
+    lidar at the centre, Sec. III-D), or when the body tilts more than 75 degrees
+    (``flipped``, the Husky only). Truncated after 500 steps (Cimurs' ``max_ep``: a time-out
+    is not terminal). ``info`` adds ``clearance`` (m from the robot's centre to the nearest
+    obstacle) and ``goal_sigma`` (sigma of this episode's goal draw; also in the reset's
+    ``info``), beside ``stuck`` (always False), ``distance`` (m) and ``goals_reached``.
+
+    ## Arguments
+    * ``world``: ``"A"``, ``"B"`` or ``"C"`` (default and registration: ``"B"``).
+    * ``robot``: one of :data:`ROBOTS` (default ``"husky"``).
+    * ``goal_sigma``: (sigma_start, sigma_end) of the goal curriculum (m, default (1.5, 3.5)).
+    * ``curriculum_episodes``: episodes over which sigma grows; 0 (the default) draws every
+      goal at sigma_end (the test distribution).
+    * ``icr_model``: the ICR parameters of ``robot="icr"`` (default chi = 1 / 1.875 on the
+      Husky's track).
+    * ``physics_hz``: physics rate of the Husky (Hz, default 120; round(physics_hz * 0.1)
+      substeps per action); the kinematic robots take one step per action.
+    * ``render_mode``: ``"rgb_array"`` or ``"human"``.
     """
 
     def __init__(
@@ -247,19 +328,18 @@ class SkidSteerNavEnv(FlatNavEnv):
             distance_scale=MAX_RANGE,
             render_mode=render_mode,
         )
-        self._ezpickle_kwargs = {
-            "world": world,
-            "robot": robot,
-            "goal_sigma": goal_sigma,
-            "curriculum_episodes": curriculum_episodes,
-            "icr_model": icr_model,
-            "physics_hz": physics_hz,
-            "render_mode": render_mode,
-        }
+        EzPickle.__init__(
+            self,
+            world=world,
+            robot=robot,
+            goal_sigma=goal_sigma,
+            curriculum_episodes=curriculum_episodes,
+            icr_model=icr_model,
+            physics_hz=physics_hz,
+            render_mode=render_mode,
+        )
         self.world_name = world
         self.robot_name = robot
-        import gymnasium as gym
-
         low = np.concatenate([np.zeros(N_SECTORS), [0.0, -1.0, -1.0, -1.0]]).astype(np.float32)
         self.observation_space = gym.spaces.Box(low, np.ones(N_SECTORS + 4, np.float32))
         self._sectors = np.full(N_SECTORS, MAX_RANGE, dtype=np.float32)
@@ -317,11 +397,13 @@ class SkidSteerNavEnv(FlatNavEnv):
         info["goal_sigma"] = self._sigma
         return obs, info
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        obs, reward, terminated, truncated, info = super().step(action)
+    def _outcome(
+        self, state: RobotState, action: Any, command: np.ndarray
+    ) -> tuple[dict[str, float], bool, dict[str, Any]]:
+        terms, terminated, info = super()._outcome(state, action, command)
         info["clearance"] = self._last_clearance  # computed once, by the step itself
         info["goal_sigma"] = self._sigma
-        return obs, reward, terminated, truncated, info
+        return terms, terminated, info
 
 
 @dataclass(frozen=True)
@@ -339,8 +421,6 @@ class WorldInfo:
 def world_info(world: str, resolution: float = 0.1) -> WorldInfo:
     """The layout of ``world``: its size, obstacle count and the share of the floor where the
     robot's centre may be (≥ 0.7 m from every obstacle and wall)."""
-    from roughnav.sim.arenas import generate_layout
-
     spec = WORLD_SPECS[world]
     layout = generate_layout(spec, np.random.default_rng(WORLD_LAYOUT_SEEDS[world]))
     xs = np.arange(-0.5 * spec.size_x, 0.5 * spec.size_x, resolution) + 0.5 * resolution

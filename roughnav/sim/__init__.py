@@ -86,7 +86,7 @@ __all__ = [
 def __getattr__(name: str) -> Any:
     """Import :class:`~roughnav.sim.terrain.Heightfield` on first use (numba compiles lazily)."""
     if name == "Heightfield":
-        from roughnav.sim.terrain import Heightfield
+        from roughnav.sim.terrain import Heightfield  # lazy: its numba kernels compile on import
 
         return Heightfield
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

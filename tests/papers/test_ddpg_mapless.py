@@ -1,5 +1,7 @@
 """ddpg_mapless: the paper's reward, the 14-D observation, evaluation, the CLI."""
 
+import dataclasses
+import json
 import math
 import subprocess
 import sys
@@ -9,10 +11,15 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 import pytest
+from matplotlib.container import BarContainer
 
-import roughnav  # noqa: F401
-from roughnav import papers
-from roughnav.config import ParameterError
+import roughnav.experiment as experiment
+import roughnav.paths
+from roughnav import registry
+from roughnav.agents.policy import FunctionPolicy
+from roughnav.config import ParameterError, params_from_json, params_to_json
+from roughnav.envs import mapless
+from roughnav.envs.flat import FlatNavEnv
 from roughnav.envs.mapless import (
     COLLISION_RANGE,
     RANGE_NORMALISATION,
@@ -20,9 +27,22 @@ from roughnav.envs.mapless import (
     TaiReward,
 )
 from roughnav.envs.rewards import StepContext
-from roughnav.experiment import RunSpec
-from roughnav.papers import ddpg_mapless as dm
-from roughnav.sweep import aggregate
+from roughnav.evaluation import aggregate
+from roughnav.experiment import (
+    AGENTS_DIR,
+    MODEL_FILE,
+    TRAIN_RECORD,
+    Progress,
+    RunSpec,
+    load_params,
+)
+from roughnav.papers.ddpg_mapless import analysis, figures, train
+from roughnav.papers.ddpg_mapless import evaluate as ev
+from roughnav.papers.ddpg_mapless.config import (
+    TEST_FLOOR_VARIANT,
+    DdpgMaplessConfig,
+    DdpgMaplessParams,
+)
 
 
 def ctx(**kw):
@@ -113,13 +133,13 @@ def test_unseen_worlds_are_fixed_whatever_the_episode_seed():
 @pytest.fixture(scope="module")
 def tiny_agent(tmp_path_factory):
     root = tmp_path_factory.mktemp("agents")
-    config = dm.DdpgMaplessConfig.for_profile("smoke")
-    spec = next(s for s in dm.run_specs(config, root) if s.variant == "curriculum")
+    config = DdpgMaplessConfig.for_profile("smoke")
+    spec = next(s for s in train.run_specs(config, root) if s.variant == "curriculum")
     out = root / "trained"
     out.mkdir()
-    steps = []
-    summary = dm.train(spec, out, steps.append)
-    return out / "model.zip", summary, sum(steps), config
+    progress = Progress()
+    summary = train.train(spec, out, progress)
+    return out / "model.zip", summary, progress.local, config
 
 
 def test_training_saves_model_and_episode_log(tiny_agent):
@@ -133,32 +153,30 @@ def test_training_saves_model_and_episode_log(tiny_agent):
 
 def test_evaluation_counts_every_target_once(tiny_agent):
     model_path, *_ = tiny_agent
-    metrics = dm.evaluate(model_path, "unseen1", n_targets=7, seed=3)
+    metrics = ev.evaluate(model_path, "unseen1", n_targets=7, seed=3)
     assert metrics["targets"] == 7
     assert metrics["success"] + metrics["collision"] + metrics["timeout"] == pytest.approx(1.0)
-    again = dm.evaluate(model_path, "unseen1", n_targets=7, seed=3)
+    again = ev.evaluate(model_path, "unseen1", n_targets=7, seed=3)
     assert again == pytest.approx(metrics, nan_ok=True)
 
 
 def test_run_specs_cover_curriculum_and_ablation_with_equal_budgets():
-    config = dm.DdpgMaplessConfig.for_profile("quick")
-    specs = dm.run_specs(config, Path("/tmp/x"))
+    config = DdpgMaplessConfig.for_profile("quick")
+    specs = train.run_specs(config, Path("/tmp/x"))
     assert {(s.variant, s.seed) for s in specs} == {
         (v, s) for v in ("curriculum", "scratch") for s in config.seeds
     }
-    totals = {s.variant: sum(n for _, n in s.params["stages"]) for s in specs}
+    totals = {s.variant: sum(n for _, n in s.params.stages) for s in specs}
     assert totals["curriculum"] == totals["scratch"]
     assert isinstance(specs[0], RunSpec)
 
 
 def test_reaction_times_from_known_traces():
-    import pandas as pd
-
     t = np.arange(1, 6) * 0.1
     none = pd.DataFrame({"probe": "none", "t_s": t, "a_v": 1.0, "a_omega": 0.0})
     static = none.assign(probe="static", a_omega=[0, 0, 0, 0.5, 0.5])
     moving = none.assign(probe="moving", a_omega=[0, 0.3, 0.3, 0.3, 0.3])
-    out = dm.reaction_times(pd.concat([none, static, moving]))
+    out = analysis.reaction_times(pd.concat([none, static, moving]))
     assert out == pytest.approx({"static": 0.4, "moving": 0.2})
 
 
@@ -179,24 +197,23 @@ def test_evaluate_cli_without_saved_agents_exits_2(tmp_path):
 
 
 def test_spec_hash_changes_with_parameters(monkeypatch):
-    config = dm.DdpgMaplessConfig.for_profile("smoke")
-    spec = dm.run_specs(config, Path("/tmp/x"))[0]
-    other = dm.run_specs(config.for_profile("smoke", overrides={"gamma": 0.9}), Path("/tmp/x"))[0]
+    config = DdpgMaplessConfig.for_profile("smoke")
+    spec = train.run_specs(config, Path("/tmp/x"))[0]
+    other = train.run_specs(config.for_profile("smoke", overrides={"gamma": 0.9}), Path("/tmp/x"))[
+        0
+    ]
     assert spec.spec_hash() != other.spec_hash()
-    assert spec.spec_hash() == dm.run_specs(config, Path("/tmp/x"))[0].spec_hash()
+    assert spec.spec_hash() == train.run_specs(config, Path("/tmp/x"))[0].spec_hash()
 
 
 def test_a_run_is_stale_only_when_code_it_imported_changes(tmp_path, monkeypatch):
-    import json
-
-    import roughnav.experiment as experiment
-
     small = {"steps_stage_a": 200, "steps_stage_b": 200}
-    config = dm.DdpgMaplessConfig.for_profile("smoke", overrides=small)
-    spec = next(s for s in dm.run_specs(config, tmp_path) if s.variant == "scratch")
+    config = DdpgMaplessConfig.for_profile("smoke", overrides=small)
+    spec = next(s for s in train.run_specs(config, tmp_path) if s.variant == "scratch")
     experiment.run_all([spec], processes=1, progress=False)  # a fresh worker process
     assert spec.is_done()
     code = json.loads((spec.run_dir / "train.json").read_text())["code"]
+    assert load_params(spec.run_dir, DdpgMaplessParams) == spec.params  # the typed record
     assert "envs/mapless.py" in code and "experiment.py" in code
     # another paper's env is not what this agent ran: adding or editing it keeps it up to date
     assert "envs/skid_steer.py" not in code and "agents/td3.py" not in code
@@ -208,42 +225,47 @@ def test_a_run_is_stale_only_when_code_it_imported_changes(tmp_path, monkeypatch
 
 def test_same_seed_trains_the_same_curriculum(tiny_agent, tmp_path):
     model_path, _, _, config = tiny_agent
-    spec = next(s for s in dm.run_specs(config, tmp_path) if s.variant == "curriculum")
-    dm.train(spec, tmp_path, lambda n: None)
+    spec = next(s for s in train.run_specs(config, tmp_path) if s.variant == "curriculum")
+    train.train(spec, tmp_path, Progress())
     first = (model_path.parent / "episodes.csv").read_text()
     assert (tmp_path / "episodes.csv").read_text() == first
 
 
 def test_test_floor_raises_only_the_linear_command_to_5_cm_per_s():
-    floored = dm.floored_policy(lambda obs: np.array([-1.0, 0.3], dtype=np.float32), 0.05)
-    a = floored(np.zeros(14, dtype=np.float32))
+    slow = FunctionPolicy(lambda obs: np.array([-1.0, 0.3], dtype=np.float32))
+    floored = ev.FlooredPolicy(slow, 0.05)
+    floored.reset()
+    a = floored.act(np.zeros(14, dtype=np.float32))
     assert 0.5 * (a[0] + 1.0) * 0.5 == pytest.approx(0.05)  # v = V_MAX (a0 + 1) / 2
     assert a[1] == pytest.approx(0.3)
-    fast = dm.floored_policy(lambda obs: np.array([0.5, -1.0], dtype=np.float32), 0.05)
-    assert fast(np.zeros(14)) == pytest.approx([0.5, -1.0])
+    fast = ev.FlooredPolicy(FunctionPolicy(lambda obs: np.array([0.5, -1.0], dtype=np.float32)),
+                            0.05)  # fmt: skip
+    assert fast.act(np.zeros(14)) == pytest.approx([0.5, -1.0])
     with pytest.raises(ParameterError, match="test_min_speed"):
-        dm.DdpgMaplessConfig.for_profile("quick", overrides={"test_min_speed": 0.6})
+        DdpgMaplessConfig.for_profile("quick", overrides={"test_min_speed": 0.6})
 
 
 def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(
     tiny_agent, tmp_path, monkeypatch
 ):
-    env = dm.make_eval_env("a", 0.5)
-    stand = dm.drive_targets(lambda obs: np.array([-1.0, 0.0]), env, 2, 0, 30)
+    env = ev.make_eval_env("a", 0.5)
+    stand = ev.drive_targets(FunctionPolicy(lambda obs: np.array([-1.0, 0.0])), env, 2, 0, 30)
     env.close()
     assert list(stand["outcome"]) == ["timeout", "timeout"]
     assert [len(p) for p in stand.attrs["trajectories"]] == [31, 31]
     assert stand["path_m"].max() == pytest.approx(0.0, abs=1e-9)
     assert len(stand.attrs["final_obs"]) == 2 and stand.attrs["final_obs"][0].shape == (14,)
     model_path, _, _, config = tiny_agent
-    spec = RunSpec("curriculum", 0, {"min_speed": config.robot_min_speed}, tmp_path, "x:y")
+    params = train.run_specs(config, tmp_path)[0].params
+    spec = RunSpec("curriculum", 0, params, tmp_path, "x:y")
     spec_dir = spec.run_dir
     spec_dir.mkdir(parents=True, exist_ok=True)
     (spec_dir / "model.zip").write_bytes(model_path.read_bytes())
     loads = []
-    load_model = dm.load_model
-    monkeypatch.setattr(dm, "load_model", lambda path: loads.append(path) or load_model(path))
-    table = dm.stall_analysis(config, [spec], world="a")
+    load_model = ev.load_model
+    monkeypatch.setattr(analysis, "load_model",
+                        lambda path: loads.append(path) or load_model(path))  # fmt: skip
+    table = analysis.stall_analysis(config, [spec], world="a")
     assert loads == [spec_dir / "model.zip"]  # one load serves the drive and the critic
     row = table.iloc[0]
     assert row["targets"] == config.eval_targets
@@ -251,39 +273,39 @@ def test_a_robot_that_stands_still_times_out_and_stall_analysis_says_so(
     if row["timeouts"]:
         assert 0.0 <= row["share_critic_prefers_actor"] <= 1.0
     # the evaluation's own driven tables give the same analysis and metrics as driving again
-    driven = dm.drive_runs(config, [spec], worlds=("a",))
+    driven = ev.drive_runs(config, [spec], worlds=("a",))
     assert list(driven) == [("curriculum", 0, "a")]
-    again = dm.evaluate_runs(config, [spec], worlds=("a",))
+    again = ev.evaluate_runs(config, [spec], worlds=("a",))
 
     def no_driving(*args, **kwargs):
         raise AssertionError("drove again")
 
-    monkeypatch.setattr(dm, "drive", no_driving)
-    pd.testing.assert_frame_equal(dm.stall_analysis(config, [spec], world="a", driven=driven),
-                                  table)  # fmt: skip
-    pd.testing.assert_frame_equal(dm.evaluate_runs(config, [spec], worlds=("a",), driven=driven),
+    monkeypatch.setattr(analysis, "drive", no_driving)
+    monkeypatch.setattr(ev, "drive", no_driving)
+    pd.testing.assert_frame_equal(
+        analysis.stall_analysis(config, [spec], world="a", driven=driven), table
+    )
+    pd.testing.assert_frame_equal(ev.evaluate_runs(config, [spec], worlds=("a",), driven=driven),
                                   again)  # fmt: skip
     with pytest.raises(KeyError, match="no driven table"):
-        dm.stall_analysis(config, [spec], world="b", driven=driven)
+        analysis.stall_analysis(config, [spec], world="b", driven=driven)
     assert driven[("curriculum", 0, "a")].attrs["robot_min_speed"] == config.robot_min_speed
     # a floored robot circling on its tightest turn (radius 0.05 / 0.5 = 0.1 m) stays put
-    env = dm.make_eval_env("a", 0.5, robot_min_speed=0.05)
-    circling = dm.drive_targets(lambda obs: np.array([-1.0, 1.0]), env, 2, 0, 150)
+    env = ev.make_eval_env("a", 0.5, robot_min_speed=0.05)
+    circling = ev.drive_targets(FunctionPolicy(lambda obs: np.array([-1.0, 1.0])), env, 2, 0, 150)
     env.close()
     assert list(circling["outcome"]) == ["timeout", "timeout"]
     assert circling["path_m"].min() == pytest.approx(150 * 0.005, rel=1e-3)  # 0.75 m driven
-    circled = dm.stall_analysis(
+    circled = analysis.stall_analysis(
         config, [spec], world="a", driven={("curriculum", 0, "a"): circling}
     )
     assert circled.iloc[0][["timeouts", "staying_put"]].tolist() == [2, 2]
     driven[("curriculum", 0, "a")].attrs["min_speed"] = 0.05
     with pytest.raises(ValueError, match="speed floor"):
-        dm.stall_analysis(config, [spec], world="a", driven=driven)
+        analysis.stall_analysis(config, [spec], world="a", driven=driven)
 
 
 def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp_path):
-    import pandas as pd
-
     per_seed = pd.DataFrame(
         [
             {
@@ -297,7 +319,7 @@ def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp
             for s, v in ((0, 0.2), (1, 0.4))
         ]
     )
-    rows = dm.sweep_rows(per_seed)
+    rows = analysis.sweep_rows(per_seed)
     assert len(rows) == 6 and {r["metric"] for r in rows} == {"success", "collision", "timeout"}
     merged = pd.concat(
         [
@@ -305,27 +327,25 @@ def test_budget_table_aggregates_a_merged_sweep_per_variant_world_and_length(tmp
             for n in (40_000, 80_000)
         ]
     )
-    table = dm.budget_table(merged).set_index("steps_stage_b")
+    table = analysis.budget_table(merged).set_index("steps_stage_b")
     assert table.loc[40_000, "success"] == pytest.approx(0.3)  # IQM of two = their mean
     assert table.loc[80_000, "success"] == pytest.approx(0.6)
     assert table.loc[40_000, "success_low"] <= 0.3 <= table.loc[40_000, "success_high"]
     assert (table["seeds"] == 2).all()
-    fig = dm.plot_budget_sweep(table.reset_index(), {"unseen1": 1.0})
+    fig = figures.plot_budget_sweep(table.reset_index(), {"unseen1": 1.0})
     assert len(fig.axes) == 1
     assert [line.get_ydata()[0] for line in fig.axes[0].lines if line.get_label() == "paper"] == [
         1.0
     ]
-    assert dm.paper_success() == {"unseen1": 1.0}
-    plotter = papers.get("ddpg_mapless").sweep_plotter
-    assert plotter == "roughnav.papers.ddpg_mapless:sweep_figures"
-    paths = dm.sweep_figures(merged, aggregate(merged), tmp_path)
+    assert analysis.paper_success() == {"unseen1": 1.0}
+    plotter = registry.get("ddpg_mapless").sweep_plotter
+    assert plotter == "roughnav.papers.ddpg_mapless.figures:sweep_figures"
+    paths = figures.sweep_figures(merged, aggregate(merged), tmp_path)
     assert [p.stem for p in paths] == ["budget_sweep"] and paths[0].exists()
-    assert dm.sweep_figures(merged.drop(columns="steps_stage_b"), None, tmp_path) == []
+    assert figures.sweep_figures(merged.drop(columns="steps_stage_b"), None, tmp_path) == []
 
 
 def test_fig5_table_compares_detours_from_each_robots_own_start():
-    import pandas as pd
-
     ddpg = pd.DataFrame(
         [
             {"outcome": "reached", "path_m": 3.0, "straight_m": 2.5},  # detour 3 / 2 = 1.5
@@ -346,7 +366,9 @@ def test_fig5_table_compares_detours_from_each_robots_own_start():
             "trajectory": np.array([(2.0, 0.0), (2.0, 1.0)]),
         },
     ]
-    table = dm.fig5_table({"ddpg": ddpg, "rrt": rrt, "targets": np.array([(2.0, 0.0), (2.0, 1.0)])})
+    table = analysis.fig5_table(
+        {"ddpg": ddpg, "rrt": rrt, "targets": np.array([(2.0, 0.0), (2.0, 1.0)])}
+    )
     assert table.loc[0, "rrt_straight_m"] == pytest.approx(2.5)
     assert table.loc[0, "rrt_detour"] == pytest.approx(1.1)  # 2.2 m over 2.5 - 0.5
     assert table.loc[0, "ratio_ddpg_over_rrt"] == pytest.approx(1.5 / 1.1)
@@ -392,38 +414,38 @@ def test_b_random_redraws_five_obstacles_at_every_reset_from_the_episode_seed():
 
 
 def test_profiles_place_the_floor_and_the_stage_b_world():
-    quick = dm.DdpgMaplessConfig.for_profile("quick")
-    paper = dm.DdpgMaplessConfig.for_profile("paper")
+    quick = DdpgMaplessConfig.for_profile("quick")
+    paper = DdpgMaplessConfig.for_profile("paper")
     assert (quick.speed_floor, quick.robot_min_speed, quick.stage_b_world) == (
         "always", quick.test_min_speed, "b_random")  # fmt: skip
     assert (paper.speed_floor, paper.robot_min_speed, paper.stage_b_world) == ("test", 0.0, "b")
     assert (paper.batch_size, paper.train_freq) == (64, 1)  # the authors' code
     assert quick.batch_size / quick.train_freq == paper.batch_size  # same samples per env step
-    specs = dm.run_specs(quick, Path("/tmp/x"))
+    specs = train.run_specs(quick, Path("/tmp/x"))
     for spec in specs:
-        assert spec.params["min_speed"] == 0.05 and spec.params["train_freq"] == 4
-        assert spec.params["stages"][-1][0] == "b_random"
-    assert [w for w, _ in next(s for s in specs if s.variant == "curriculum").params["stages"]] == [
+        assert spec.params.min_speed == 0.05 and spec.params.train_freq == 4
+        assert spec.params.stages[-1][0] == "b_random"
+    assert [w for w, _ in next(s for s in specs if s.variant == "curriculum").params.stages] == [
         "a", "b_random"]  # fmt: skip
     for field, bad in (("speed_floor", "never"), ("stage_b_world", "c")):
         with pytest.raises(ParameterError, match=rf"^{field}: .*not allowed"):
-            dm.DdpgMaplessConfig.for_profile("quick", overrides={field: bad})
+            DdpgMaplessConfig.for_profile("quick", overrides={field: bad})
 
 
 def test_floored_agent_trains_and_drives_on_its_own_robot(tmp_path, monkeypatch):
-    config = dm.DdpgMaplessConfig.for_profile("smoke", overrides={"speed_floor": "always"})
-    spec = next(s for s in dm.run_specs(config, tmp_path) if s.variant == "scratch")
+    config = DdpgMaplessConfig.for_profile("smoke", overrides={"speed_floor": "always"})
+    spec = next(s for s in train.run_specs(config, tmp_path) if s.variant == "scratch")
     made, real_make = [], gym.make
     monkeypatch.setattr(gym, "make", lambda *a, **k: made.append(k) or real_make(*a, **k))
-    dm.train(spec, tmp_path, lambda n: None)
+    train.train(spec, tmp_path, Progress())
     assert [(k["world"], k["min_speed"]) for k in made] == [("b_random", 0.05)]
-    model = dm.load_model(tmp_path / "model.zip")
+    model = ev.load_model(tmp_path / "model.zip")
     assert model.train_freq.frequency == config.train_freq == 2
     assert model.batch_size == config.batch_size == 32
     spec.run_dir.mkdir(parents=True, exist_ok=True)
     (spec.run_dir / "model.zip").write_bytes((tmp_path / "model.zip").read_bytes())
-    evaluated = dm.DdpgMaplessConfig.for_profile("smoke", overrides={"eval_targets": 3})
-    table = dm.drive_runs(evaluated, [spec], worlds=("unseen1",))[("scratch", 0, "unseen1")]
+    evaluated = DdpgMaplessConfig.for_profile("smoke", overrides={"eval_targets": 3})
+    table = ev.drive_runs(evaluated, [spec], worlds=("unseen1",))[("scratch", 0, "unseen1")]
     assert table.attrs["robot_min_speed"] == 0.05  # the evaluation drives the trained robot
     steps = table["steps"].sum()
     # the robot never goes slower than the floor: every step drives at least 5 mm
@@ -432,34 +454,52 @@ def test_floored_agent_trains_and_drives_on_its_own_robot(tmp_path, monkeypatch)
 
 def test_test_floor_on_a_floored_robot_maps_through_the_robot_range():
     # robot range [0.05, 0.5]: a test floor of 0.1 m/s is a0 >= 2 (0.1 - 0.05) / 0.45 - 1
-    floored = dm.floored_policy(lambda obs: np.array([-1.0, 0.2], dtype=np.float32), 0.1, 0.05)
-    a = floored(np.zeros(14, dtype=np.float32))
+    slow = FunctionPolicy(lambda obs: np.array([-1.0, 0.2], dtype=np.float32))
+    floored = ev.FlooredPolicy(slow, 0.1, 0.05)
+    a = floored.act(np.zeros(14, dtype=np.float32))
     assert 0.05 + 0.45 * (a[0] + 1.0) / 2 == pytest.approx(0.1)
     assert a[1] == pytest.approx(0.2)
 
 
 def test_evaluate_cli_drives_each_agent_on_the_robot_in_its_train_json(tmp_path, monkeypatch):
-    import json
-
-    import roughnav.paths
-
-    folder = tmp_path / "ddpg_mapless" / "quick" / "agents" / "curriculum"
-    for seed, floor in ((0, 0.05), (1, None)):
+    params = train.run_specs(DdpgMaplessConfig.for_profile("quick"), tmp_path)[0].params
+    folder = tmp_path / "ddpg_mapless" / "quick" / AGENTS_DIR / "curriculum"
+    for seed, floor in ((0, 0.05), (1, 0.0)):  # trained with the floor, and without
         run = folder / f"seed{seed}"
         run.mkdir(parents=True)
-        (run / "model.zip").write_bytes(b"")
-        params = {} if floor is None else {"min_speed": floor}  # older records: no floor
-        (run / "train.json").write_text(json.dumps({"params": params}))
+        (run / MODEL_FILE).write_bytes(b"")
+        record = {"params": params_to_json(dataclasses.replace(params, min_speed=floor))}
+        (run / TRAIN_RECORD).write_text(json.dumps(record))
     seen = {}
     monkeypatch.setattr(roughnav.paths, "RESULTS_DIR", tmp_path)
     monkeypatch.setattr(
-        dm, "evaluate", lambda m, *a, robot_min_speed: seen.setdefault(m.parent.name,
+        ev, "evaluate", lambda m, *a, robot_min_speed: seen.setdefault(m.parent.name,
                                                                       robot_min_speed))  # fmt: skip
-    out = dm.evaluate_cli("quick", "unseen1", 3, 7)
+    out = ev.evaluate_cli("quick", "unseen1", 3, 7)
     assert seen == {"seed0": 0.05, "seed1": 0.0} and set(out["per_seed"]) == {"seed0", "seed1"}
-    (folder / "seed1" / "train.json").unlink()
+    # an older record without every parameter is not guessed at: retrain it
+    (folder / "seed1" / TRAIN_RECORD).write_text(json.dumps({"params": {}}))
+    with pytest.raises(ParameterError, match=r"^profile: .*retrain the run"):
+        ev.evaluate_cli("quick", "unseen1", 3, 7)
+    (folder / "seed1" / TRAIN_RECORD).unlink()
     with pytest.raises(ParameterError, match=r"has no train\.json"):
-        dm.evaluate_cli("quick", "unseen1", 3, 7)
+        ev.evaluate_cli("quick", "unseen1", 3, 7)
+
+
+def test_typed_params_round_trip_through_train_json(tmp_path):
+    for profile in ("smoke", "quick", "paper"):
+        for spec in train.run_specs(DdpgMaplessConfig.for_profile(profile), tmp_path):
+            assert isinstance(spec.params, DdpgMaplessParams)
+            record = params_to_json(spec.params)
+            assert isinstance(record["stages"][0], list)  # JSON has lists, the class tuples
+            back = params_from_json(DdpgMaplessParams, json.loads(json.dumps(record)))
+            assert back == spec.params and isinstance(back.stages[0], tuple)
+            assert isinstance(back.net_arch, tuple)
+            spec.run_dir.mkdir(parents=True, exist_ok=True)
+            (spec.run_dir / TRAIN_RECORD).write_text(json.dumps({"params": record}, indent=2))
+            assert load_params(spec.run_dir, DdpgMaplessParams) == spec.params
+            assert ev.trained_min_speed(spec.run_dir) == spec.params.min_speed
+            assert spec.params.total_steps == sum(n for _, n in spec.params.stages)
 
 
 def test_deviations_table_and_figure_from_a_merged_sweep(tmp_path):
@@ -474,17 +514,16 @@ def test_deviations_table_and_figure_from_a_merged_sweep(tmp_path):
                                  "seed": seed, "world": w, "speed_floor": floor,
                                  "stage_b_world": world})  # fmt: skip
     merged = pd.DataFrame(rows)
-    table = dm.deviations_table(merged)
+    table = analysis.deviations_table(merged)
     assert len(table) == 8  # 4 points x 2 worlds
     best = table[(table["speed_floor"] == "always") & (table["stage_b_world"] == "b_random")]
     assert best["success"].to_numpy() == pytest.approx([0.9, 0.9])  # IQM of two = their mean
     assert (best["success_low"] <= 0.9).all() and (best["success_high"] >= 0.9).all()
-    fig = dm.plot_deviations(table, {"unseen1": 1.0})
+    fig = figures.plot_deviations(table, {"unseen1": 1.0})
     assert len(fig.axes) == 1 and len(fig.axes[0].patches) == 8  # 4 points x 2 worlds
     # a panel missing some points keeps each point's colour (test-mode rows: floor 'test' only)
-    only_test = table[table["speed_floor"] == "test"].assign(variant=dm.TEST_FLOOR_VARIANT)
-    fig = dm.plot_deviations(pd.concat([table, only_test]), None)
-    from matplotlib.container import BarContainer
+    only_test = table[table["speed_floor"] == "test"].assign(variant=TEST_FLOOR_VARIANT)
+    fig = figures.plot_deviations(pd.concat([table, only_test]), None)
 
     def bars(ax):
         return {c.get_label(): c.patches[0].get_facecolor()
@@ -494,14 +533,11 @@ def test_deviations_table_and_figure_from_a_merged_sweep(tmp_path):
     assert sorted(partial) == ["floor test, (b) b", "floor test, (b) b_random"]
     assert all(partial[label] == colour[label] for label in partial)
     assert len(set(colour.values())) == 4
-    paths = dm.sweep_figures(merged, aggregate(merged), tmp_path)
+    paths = figures.sweep_figures(merged, aggregate(merged), tmp_path)
     assert [p.stem for p in paths] == ["deviations_sweep"] and paths[0].exists()
 
 
 def test_a_random_layout_that_does_not_fit_is_drawn_again_from_the_same_generator(monkeypatch):
-    from roughnav.envs import mapless
-    from roughnav.envs.flat import FlatNavEnv
-
     real, calls = FlatNavEnv._make_layout, []
 
     def flaky(self, rng):
@@ -535,12 +571,12 @@ def test_a_random_layout_that_does_not_fit_is_drawn_again_from_the_same_generato
 
 def test_drive_runs_in_workers_give_the_tables_driven_here(tiny_agent, tmp_path):
     model_path, _, _, config = tiny_agent
-    spec = RunSpec("curriculum", 0, {"min_speed": config.robot_min_speed}, tmp_path, "x:y")
+    spec = RunSpec("curriculum", 0, train.run_specs(config, tmp_path)[0].params, tmp_path, "x:y")
     spec.run_dir.mkdir(parents=True, exist_ok=True)
     (spec.run_dir / "model.zip").write_bytes(model_path.read_bytes())
-    driven = dm.drive_runs(config, [spec], worlds=("a", "unseen1"))  # two items: two workers
+    driven = ev.drive_runs(config, [spec], worlds=("a", "unseen1"))  # two items: two workers
     for world in ("a", "unseen1"):
-        here = dm.drive(
+        here = ev.drive(
             spec.run_dir / "model.zip", world, config.eval_targets, 10_000,
             config.eval_arrive_distance, robot_min_speed=config.robot_min_speed,
         )  # fmt: skip
@@ -551,8 +587,6 @@ def test_drive_runs_in_workers_give_the_tables_driven_here(tiny_agent, tmp_path)
 
 
 def test_sweep_table_reads_the_saved_aggregation_instead_of_bootstrapping_again():
-    from roughnav.sweep import aggregate
-
     merged = pd.DataFrame(
         [
             {
@@ -567,7 +601,7 @@ def test_sweep_table_reads_the_saved_aggregation_instead_of_bootstrapping_again(
             for m, v in (("success", 0.5), ("collision", 0.2), ("timeout", 0.3))
         ]
     )
-    fresh = dm.budget_table(merged)
-    saved = dm.budget_table(merged, aggregate(merged))
+    fresh = analysis.budget_table(merged)
+    saved = analysis.budget_table(merged, aggregate(merged))
     pd.testing.assert_frame_equal(fresh, saved)
     assert fresh["success"].tolist() == pytest.approx([0.55])

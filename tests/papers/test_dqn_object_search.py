@@ -1,23 +1,37 @@
 """dqn_object_search: eqs. 10-13, the 29-D state, the detection state machine, the detectors,
-the Table 3 statistics and the CLI."""
+the Table 3 statistics, the typed run parameters, the greedy policy and the CLI."""
 
 import functools
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 
 import roughnav  # noqa: F401
+from roughnav.agents.policy import Policy
+from roughnav.config import ParameterError, params_from_json, params_to_json
 from roughnav.envs import object_search as search
 from roughnav.envs.object_search import GoalTracker, ObjectSearchEnv, SearchReward
 from roughnav.evaluation import difference_estimate
-from roughnav.papers import dqn_object_search as dq
+from roughnav.experiment import (
+    EPISODES_FILE,
+    MODEL_FILE,
+    TRAIN_RECORD,
+    execute,
+    load_params,
+)
+from roughnav.papers.dqn_object_search import analysis, evaluate, train
+from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, DqnParams
 from roughnav.sim.arenas import Layout, Obstacle
 from roughnav.sim.sensors import ColourDetector, GeometricDetector
+
+TRAINER = "roughnav.papers.dqn_object_search.train:train"
 
 
 @pytest.mark.parametrize(
@@ -200,7 +214,7 @@ def test_table3_statistics_and_the_difference_ci():
          "goals": [140, 150, 160, 145, 155, 150, 160, 170, 155, 165],
          "collisions": [1] * 10, "episodes": [100] * 10}
     )  # fmt: skip
-    t = dq.table3(per_run).set_index("variant")
+    t = analysis.table3(per_run).set_index("variant")
     assert t.loc["dqn", "mean"] == 150 and t.loc["dqn", "max"] == 160
     assert t.loc["dqn", "std"] == pytest.approx(np.std([140, 150, 160, 145, 155], ddof=1))
     assert t.loc["ddqn", "collision_rate"] == pytest.approx(0.01)
@@ -210,12 +224,62 @@ def test_table3_statistics_and_the_difference_ci():
 
 
 def test_config_rejects_bad_values():
-    from roughnav.config import ParameterError
-
     with pytest.raises(ParameterError, match="gamma"):
-        dq.DqnObjectSearchConfig().for_profile("smoke", overrides={"gamma": 1.5})
+        DqnObjectSearchConfig().for_profile("smoke", overrides={"gamma": 1.5})
     with pytest.raises(ParameterError, match="device"):
-        dq.DqnObjectSearchConfig().for_profile("smoke", overrides={"device": "tpu"})
+        DqnObjectSearchConfig().for_profile("smoke", overrides={"device": "tpu"})
+
+
+def test_run_specs_carry_typed_params_that_round_trip_through_train_json():
+    config = DqnObjectSearchConfig().for_profile("smoke", overrides={"gamma": 0.95})
+    specs = train.run_specs(config, Path("agents"))
+    assert [(s.variant, s.seed) for s in specs] == [("dqn", 0), ("ddqn", 0)]
+    assert all(s.root == Path("agents") and s.trainer == TRAINER for s in specs)
+    p = specs[1].params
+    assert isinstance(p, DqnParams) and p.agent == "ddqn" and p.gamma == 0.95
+    assert p.total_steps == 1500 and p.net_arch == (64, 64) and isinstance(p.net_arch, tuple)
+    data = params_to_json(p)
+    assert data["net_arch"] == [64, 64]  # JSON has lists ...
+    back = params_from_json(DqnParams, data)
+    assert back == p and isinstance(back.net_arch, tuple)  # ... the dataclass tuples again
+    with pytest.raises(ValueError, match="missing"):
+        params_from_json(DqnParams, {k: v for k, v in data.items() if k != "gamma"})
+
+
+def test_a_tiny_run_records_its_params_and_its_greedy_policy_is_the_q_argmax(tmp_path):
+    config = DqnObjectSearchConfig().for_profile(
+        "smoke", overrides={"total_steps": 300, "learning_starts": 100, "device": "cpu"}
+    )
+    spec = train.run_specs(config, tmp_path)[1]
+    record = execute(spec)
+    assert spec.is_done() and record["summary"]["device"] == "cpu"
+    for name in (MODEL_FILE, EPISODES_FILE, TRAIN_RECORD):
+        assert (spec.run_dir / name).exists()
+    assert load_params(spec.run_dir, DqnParams) == spec.params
+    episodes = pd.read_csv(spec.run_dir / EPISODES_FILE)
+    assert list(episodes.columns) == list(train.EPISODE_COLUMNS)
+    assert len(episodes) == record["summary"]["episodes"] > 0
+    assert episodes["timestep"].is_monotonic_increasing and episodes["timestep"].max() <= 300
+    model = evaluate.load_model(spec.run_dir / MODEL_FILE, "ddqn")
+    policy = evaluate.greedy_policy(model)
+    assert isinstance(policy, Policy)
+    obs = np.random.default_rng(0).uniform(0.0, 3.0, (8, 29)).astype(np.float32)
+    with torch.no_grad():
+        expected = model.q_net(torch.as_tensor(obs)).argmax(dim=1).tolist()
+    policy.reset()
+    assert [policy.act(o) for o in obs] == expected
+    table = evaluate.evaluate(spec.run_dir / MODEL_FILE, "ddqn", 2, 2, seed=5)
+    assert list(table["evaluation"]) == [1, 2] and set(table["episodes"]) == {2}
+    assert (table["collisions"] + table["timeouts"] == table["episodes"]).all()
+    with pytest.raises(FileNotFoundError):
+        load_params(tmp_path, DqnParams)
+
+
+def test_agent_class_and_make_env_reject_unknown_names():
+    with pytest.raises(ParameterError, match="agent"):
+        train.agent_class("a2c")
+    with pytest.raises(ValueError, match="detector"):
+        train.make_env(0.0, detector="ssd")
 
 
 def test_evaluate_cli_errors_exit_2(tmp_path):

@@ -1,20 +1,24 @@
 """td3_skid_steer: eq. 11, the 24-D state, the A/B/C layouts, the goal curriculum, the TD3
 statistics, the ICR fit, the convergence rule, run specs and the CLI."""
 
+import json
 import math
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 import pytest
 
 import roughnav  # noqa: F401
-from roughnav import papers
+from roughnav import registry
 from roughnav.agents.noise import LinearDecayGaussianNoise
-from roughnav.config import ParameterError
+from roughnav.config import ParameterError, params_from_json, params_to_json
 from roughnav.envs import skid_steer as ss
 from roughnav.envs.rewards import StepContext
-from roughnav.papers import td3_skid_steer as td
+from roughnav.experiment import TRAIN_RECORD, Progress, load_params
+from roughnav.papers.td3_skid_steer import analysis, evaluate, train
+from roughnav.papers.td3_skid_steer.config import Td3SkidSteerParams
 from roughnav.sim.arenas import generate_layout
 from roughnav.sim.robots import Husky, IcrKinematicModel
 
@@ -207,7 +211,7 @@ def test_linear_decay_noise_schedule():
 def test_qstat_td3_records_one_row_per_episode_and_round_trips(tmp_path):
     from roughnav.agents.td3 import QStatTD3
 
-    env = td.make_env("B", "diffdrive")
+    env = train.make_env("B", "diffdrive")
     model = QStatTD3("MlpPolicy", env, learning_starts=50, batch_size=16, train_freq=(1, "episode"),
                      gradient_steps=-1, policy_kwargs={"net_arch": [16, 16]}, seed=0)  # fmt: skip
     model.learn(400)
@@ -227,7 +231,7 @@ def test_qstat_td3_records_one_row_per_episode_and_round_trips(tmp_path):
 def test_gradient_ratio_scales_the_gradient_steps_after_each_episode():
     from roughnav.agents.td3 import QStatTD3
 
-    env = td.make_env("B", "diffdrive")
+    env = train.make_env("B", "diffdrive")
     model = QStatTD3("MlpPolicy", env, learning_starts=50, batch_size=16, train_freq=(1, "episode"),
                      gradient_steps=-1, policy_kwargs={"net_arch": [16, 16]}, seed=0)  # fmt: skip
     model.learn(100)  # fills the replay buffer
@@ -242,8 +246,8 @@ def test_gradient_ratio_scales_the_gradient_steps_after_each_episode():
     assert model.q_stats[-1]["gradient_steps"] == 7
     env.close()
     with pytest.raises(ParameterError, match="gradient_ratio"):
-        papers.resolve("td3_skid_steer", "quick", overrides={"gradient_ratio": 0})
-    quick = papers.resolve("td3_skid_steer", "quick")
+        registry.resolve("td3_skid_steer", "quick", overrides={"gradient_ratio": 0})
+    quick = registry.resolve("td3_skid_steer", "quick")
     assert quick.gradient_ratio * quick.batch_size == 40  # Cimurs' samples per env step
 
 
@@ -259,7 +263,7 @@ def test_td_targets_sum_n_rewards(n_steps, tmp_path):
 
     from roughnav.agents.td3 import QStatTD3
 
-    env = td.make_env("B", "diffdrive")
+    env = train.make_env("B", "diffdrive")
     gamma = 0.5
     model = QStatTD3("MlpPolicy", env, gamma=gamma, tau=0.0, n_steps=n_steps, batch_size=64,
                      policy_kwargs={"net_arch": [8]}, seed=0)  # fmt: skip
@@ -281,11 +285,11 @@ def test_td_targets_sum_n_rewards(n_steps, tmp_path):
     model.save(tmp_path / "m.zip")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # load_model silences SB3's n_steps warning, nothing else
-        loaded = td.load_model(tmp_path / "m.zip")
+        loaded = evaluate.load_model(tmp_path / "m.zip")
     assert loaded.n_steps == n_steps and loaded.gamma == gamma
     assert getattr(loaded.replay_buffer, "n_steps", 1) == n_steps
-    assert papers.resolve("td3_skid_steer", "quick").n_steps == 3
-    assert papers.resolve("td3_skid_steer", "paper").n_steps == 1  # Cimurs
+    assert registry.resolve("td3_skid_steer", "quick").n_steps == 3
+    assert registry.resolve("td3_skid_steer", "paper").n_steps == 1  # Cimurs
 
 
 # -- analysis ---------------------------------------------------------------------------------
@@ -299,7 +303,7 @@ def test_icr_fit_recovers_known_parameters():
         v, v_lat, omega = truth.forward(left, right)
         rows += [dict(v_cmd=v_cmd, omega_cmd=w_cmd, v_left=left, v_right=right, v=v,
                       v_lat=v_lat, omega=omega)] * 3  # fmt: skip
-    model, table = td.icr_fit(pd.DataFrame(rows))
+    model, table = analysis.icr_fit(pd.DataFrame(rows))
     assert (model.chi, model.e, model.y_icr) == pytest.approx((0.55, 0.05, -0.1), abs=1e-9)
     assert table.loc[table["omega_cmd"] != 0, "chi"].to_numpy() == pytest.approx(0.55)
     assert math.isnan(table.loc[table["omega_cmd"] == 0, "chi"].iloc[0])
@@ -307,8 +311,8 @@ def test_icr_fit_recovers_known_parameters():
 
 def test_simulated_husky_slips_as_its_controller_assumes():
     commands = ((0.5, 0.5), (0.5, -0.5), (0.0, 1.0), (0.0, -1.0))  # symmetric: e near 0
-    log = td.icr_log(commands=commands, settle_s=0.5, log_s=0.5)
-    model, _ = td.icr_fit(log)
+    log = analysis.icr_log(commands=commands, settle_s=0.5, log_s=0.5)
+    model, _ = analysis.icr_fit(log)
     # the controller widens the track 1.875 x, so chi is near 1 / 1.875 = 0.53
     assert 0.4 < model.chi < 0.7 and abs(model.e) < 0.1
 
@@ -320,50 +324,78 @@ def _stats(q, loss):
 
 def test_convergence_rule():
     flat = _stats(np.r_[np.linspace(0, 50, 50), np.full(50, 50.0)], np.full(100, 10.0))
-    assert td.converged(flat)["converged"]
+    assert analysis.converged(flat)["converged"]
     drifting = _stats(np.linspace(0, 100, 100), np.full(100, 10.0))
-    r = td.converged(drifting)
+    r = analysis.converged(drifting)
     # fifths of 20 iterations: mean Q 100 * 89.5 / 99 (last) against 100 * 69.5 / 99
     assert not r["converged"] and r["q_change"] == pytest.approx(20 / 89.5)
     rising_loss = _stats(np.full(100, 50.0), np.linspace(10, 30, 100))
-    assert not td.converged(rising_loss)["converged"]
-    assert not td.converged(_stats(np.array([]), np.array([])))["converged"]
+    assert not analysis.converged(rising_loss)["converged"]
+    assert not analysis.converged(_stats(np.array([]), np.array([])))["converged"]
 
 
 def test_run_specs_and_config_errors(tmp_path):
-    quick = papers.resolve("td3_skid_steer", "quick")
-    assert [s.variant for s in td.run_specs(quick, tmp_path)] == [
+    quick = registry.resolve("td3_skid_steer", "quick")
+    assert [s.variant for s in train.run_specs(quick, tmp_path)] == [
         "husky_B", "husky_B", "diffdrive_B", "diffdrive_B"]  # fmt: skip
-    only_a = papers.resolve("td3_skid_steer", "quick", overrides={"train_worlds": ["A"]})
-    assert {s.variant for s in td.run_specs(only_a, tmp_path)} == {"husky_A"}
-    paper = papers.resolve("td3_skid_steer", "paper")
+    only_a = registry.resolve("td3_skid_steer", "quick", overrides={"train_worlds": ["A"]})
+    assert {s.variant for s in train.run_specs(only_a, tmp_path)} == {"husky_A"}
+    paper = registry.resolve("td3_skid_steer", "paper")
     assert paper.net_arch == (800, 600) and len(paper.seeds) == 5
-    assert {s.variant for s in td.run_specs(paper, tmp_path)} == {
+    assert {s.variant for s in train.run_specs(paper, tmp_path)} == {
         "husky_A", "husky_B", "husky_C", "diffdrive_B"}  # fmt: skip
     with pytest.raises(ParameterError, match="train_worlds"):
-        papers.resolve("td3_skid_steer", "quick", overrides={"train_worlds": ["D"]})
+        registry.resolve("td3_skid_steer", "quick", overrides={"train_worlds": ["D"]})
     with pytest.raises(ParameterError, match="compare_robots"):
-        papers.resolve("td3_skid_steer", "quick", overrides={"compare_robots": ["tank"]})
+        registry.resolve("td3_skid_steer", "quick", overrides={"compare_robots": ["tank"]})
+
+
+def test_run_params_are_typed_and_round_trip_through_train_json(tmp_path):
+    quick = registry.resolve("td3_skid_steer", "quick")
+    specs = train.run_specs(quick, tmp_path)
+    for spec in specs:
+        assert type(spec.params) is Td3SkidSteerParams
+        assert spec.params.total_steps == quick.total_steps
+        assert spec.artifacts == ("model.zip", "episodes.csv", "q_stats.csv")
+        assert spec.trainer == "roughnav.papers.td3_skid_steer.train:train"
+    husky, diff = specs[0].params, specs[-1].params
+    assert (husky.world, husky.robot, diff.robot) == ("B", "husky", "diffdrive")
+    assert husky.net_arch == (128, 128) and husky.goal_sigma == (1.5, 3.5)
+    assert (husky.n_steps, husky.physics_hz, husky.batch_size) == (3, 60.0, 80)
+    data = json.loads(json.dumps(params_to_json(husky)))  # as train.json holds it
+    assert data["net_arch"] == [128, 128] and data["goal_sigma"] == [1.5, 3.5]
+    back = params_from_json(Td3SkidSteerParams, data)
+    assert back == husky and isinstance(back.net_arch, tuple)
+    assert isinstance(back.goal_sigma, tuple)
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / TRAIN_RECORD).write_text(json.dumps({"params": data}))
+    assert load_params(run, Td3SkidSteerParams) == husky
+    with pytest.raises(ValueError, match="missing"):
+        params_from_json(Td3SkidSteerParams, {k: v for k, v in data.items() if k != "gamma"})
 
 
 def test_evaluate_cli_errors_name_the_parameter(tmp_path, monkeypatch):
     with pytest.raises(ParameterError, match="env"):
-        td.evaluate_cli("quick", "D", 1, 0)
+        evaluate.evaluate_cli("quick", "D", 1, 0)
     with pytest.raises(ParameterError, match="agent"):
-        td.evaluate_cli("quick", "B", 1, 0, agent="tank_B")
+        evaluate.evaluate_cli("quick", "B", 1, 0, agent="tank_B")
     monkeypatch.setattr("roughnav.paths.RESULTS_DIR", tmp_path)
     with pytest.raises(ParameterError, match="no saved agents"):
-        td.evaluate_cli("quick", "B", 1, 0)
+        evaluate.evaluate_cli("quick", "B", 1, 0)
     seed_dir = tmp_path / "td3_skid_steer" / "quick" / "agents" / "husky_B" / "seed0"
     seed_dir.mkdir(parents=True)
     (seed_dir / "model.zip").write_bytes(b"")
     with pytest.raises(ParameterError, match=r"no train\.json"):
-        td.evaluate_cli("quick", "B", 1, 0)
+        evaluate.evaluate_cli("quick", "B", 1, 0)
     # with its record, the CLI tests at the recorded physics rate and goal spread
-    (seed_dir / "train.json").write_text('{"params": {"physics_hz": 60.0, "goal_sigma": [1, 2]}}')
+    quick = registry.resolve("td3_skid_steer", "quick")
+    params = replace(train.run_params(quick, "B", "husky"), physics_hz=60.0, goal_sigma=(1, 2))
+    record = {"params": params_to_json(params)}
+    (seed_dir / TRAIN_RECORD).write_text(json.dumps(record))
     calls = []
-    monkeypatch.setattr(td, "evaluate", lambda *a: calls.append(a) or {"success": 1.0})
-    out = td.evaluate_cli("quick", "A", 3, 5)
+    monkeypatch.setattr(evaluate, "evaluate_agent", lambda *a: calls.append(a) or {"success": 1.0})
+    out = evaluate.evaluate_cli("quick", "A", 3, 5)
     assert calls == [(seed_dir / "model.zip", "A", 3, 5, "husky", 60.0, (1, 2))]
     assert out["per_seed"] == {"seed0": {"success": 1.0}}
 
@@ -380,11 +412,11 @@ def test_physics_rate_check_compares_each_rate_with_the_finest(monkeypatch):
                 for v, w in [(0.0, 1.0), (0.5, 0.0), (0.5, -0.5)] for _ in range(3)]  # fmt: skip
         return pd.DataFrame(rows).assign(hz=physics_hz)
 
-    monkeypatch.setattr(td, "icr_log", fake_log)
+    monkeypatch.setattr(analysis, "icr_log", fake_log)
     monkeypatch.setattr(
-        td, "icr_fit", lambda log: (SimpleNamespace(chi=log["hz"].iloc[0] / 1000), None)
+        analysis, "icr_fit", lambda log: (SimpleNamespace(chi=log["hz"].iloc[0] / 1000), None)
     )
-    table = td.physics_rate_check((240.0, 120.0, 60.0)).set_index("physics_hz")
+    table = analysis.physics_rate_check((240.0, 120.0, 60.0)).set_index("physics_hz")
     np.testing.assert_allclose(table["yaw rate: max rel. diff"], [0.0, 0.01, 0.03], atol=1e-12)
     np.testing.assert_allclose(table["yaw rate: mean rel. diff"], [0.0, 0.01, 0.03], atol=1e-12)
     np.testing.assert_allclose(table["speed: max rel. diff"], [0.0, 0.02, 0.02], atol=1e-12)
@@ -406,7 +438,7 @@ def test_episode_metrics_and_near_goal_excess():
                  near_goal_excess_s=0.0),
         ]
     )  # fmt: skip
-    m = td.episode_metrics(table)
+    m = evaluate.episode_metrics(table)
     assert (m["success"], m["collision"], m["timeout"]) == (0.5, 0.25, 0.25)
     assert (m["time_s"], m["path_m"], m["near_goal_s"], m["near_goal_excess_s"]) == (
         3.0, 2.0, 1.5, 1.0)  # fmt: skip
@@ -432,7 +464,7 @@ def test_near_obstacle_exploration_spells():
 def test_trainer_stores_the_near_obstacle_actions_it_takes(tmp_path):
     from roughnav.agents.td3 import NearObstacleExploration, QStatTD3
 
-    env = td.make_env("B", "diffdrive")
+    env = train.make_env("B", "diffdrive")
     model = QStatTD3("MlpPolicy", env, learning_starts=10, batch_size=8, train_freq=(1, "episode"),
                      gradient_steps=-1, policy_kwargs={"net_arch": [8]}, seed=0)  # fmt: skip
     # distance 20 m: always "near", probability 1: every action is a reversing spell
@@ -448,40 +480,40 @@ def test_q_statistics_are_placed_at_the_env_step_they_ran(tmp_path):
     with round(ratio x its length) gradient steps (never fewer than one)."""
     # smoke trains 600 steps: the first episode (at most 500 steps) ends within the warm-up
     overrides = {"learning_starts": 500, "gradient_ratio": 0.5, "n_steps": 3}
-    config = papers.resolve("td3_skid_steer", "smoke", overrides=overrides)
-    spec = next(s for s in td.run_specs(config, tmp_path) if s.variant == "diffdrive_B")
+    config = registry.resolve("td3_skid_steer", "smoke", overrides=overrides)
+    spec = next(s for s in train.run_specs(config, tmp_path) if s.variant == "diffdrive_B")
     spec.run_dir.mkdir(parents=True)
-    td.train(spec, spec.run_dir, lambda n: None)
+    train.train(spec, spec.run_dir, Progress())
     stats = pd.read_csv(spec.run_dir / "q_stats.csv")
     episodes = pd.read_csv(spec.run_dir / "episodes.csv")
     trained = episodes[episodes["timestep"] > 500]
     assert len(episodes) > len(stats) == len(trained) >= 1
-    steps = td.iteration_steps(stats, episodes, 500)
+    steps = analysis.iteration_steps(stats, episodes, 500)
     np.testing.assert_array_equal(steps, trained["timestep"].to_numpy())
     expected = [max(1, round(0.5 * n)) for n in trained["length"]]
     assert list(stats["gradient_steps"]) == expected
-    q = td.load_q_stats([spec])
+    q = analysis.load_q_stats([spec])
     assert list(q["timestep"]) == list(steps) and q["timestep"].iloc[-1] >= config.total_steps
     with pytest.raises(ValueError, match="iterations"):
-        td.iteration_steps(stats, episodes.iloc[:-1], 500)
+        analysis.iteration_steps(stats, episodes.iloc[:-1], 500)
     with pytest.raises(ValueError, match="iterations"):
-        td.iteration_steps(stats, episodes, 0)
-    model = td.load_model(spec.run_dir / "model.zip")  # the trainer passed n_steps through
+        analysis.iteration_steps(stats, episodes, 0)
+    model = evaluate.load_model(spec.run_dir / "model.zip")  # the trainer passed n_steps through
     assert model.n_steps == 3 and model.replay_buffer.n_steps == 3
 
 
 def test_step_bins_put_late_episodes_in_the_last_bin():
     # bins of 100 steps over 1000: 1 -> 100, 100 -> 100, 101 -> 200, 1000 -> 1000, 1350 -> 1000
-    got = td._step_bins([0, 1, 100, 101, 1000, 1350], 1000, 10)
+    got = analysis._step_bins([0, 1, 100, 101, 1000, 1350], 1000, 10)
     assert list(got) == [100, 100, 100, 200, 1000, 1000]
     # quick: 100k steps in 30 bins of 3333.3; the last bin ends at 100k exactly
-    assert list(td._step_bins([3333, 3334, 99_999, 100_400], 100_000, 30)) == [
+    assert list(analysis._step_bins([3333, 3334, 99_999, 100_400], 100_000, 30)) == [
         3333, 6667, 100_000, 100_000]  # fmt: skip
 
 
 def test_break_even_gamma_and_config_defaults_agree_with_the_env():
     assert ss.break_even_gamma(0.5) == pytest.approx(0.97)
     assert ss.lingering_value(ss.break_even_gamma(0.8), 0.8) == pytest.approx(100.0)
-    paper = papers.resolve("td3_skid_steer", "paper")
+    paper = registry.resolve("td3_skid_steer", "paper")
     assert (paper.goal_sigma_start, paper.goal_sigma_end) == ss.GOAL_SIGMA
     assert paper.gamma <= ss.break_even_gamma()  # arriving is worth at least stopping short

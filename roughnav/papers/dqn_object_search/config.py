@@ -1,0 +1,146 @@
+"""The config of dqn_object_search, its constants and the typed parameters of one run.
+
+Sources cited in the fields: "Sec." / "Table" / "Fig." / "eq." are the paper
+(papers/dqn_object_search.yaml); "SB2" is the DQN class of Stable Baselines 2, whose defaults
+the paper says it kept; "ROBOTIS" is the TurtleBot3 machine-learning package whose stage
+reward the paper uses. Light on purpose: :mod:`roughnav.registry` imports it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from roughnav.config import Paper, PaperConfig, ParameterError, TrainParams, device_param, param
+
+PAPER_ID = "dqn_object_search"
+AGENTS = ("dqn", "ddqn")
+"""``dqn``: SB3's DQN target (max over the target network); ``ddqn``: Double DQN (eq. 3)."""
+ENV_ID = "roughnav/ObjectSearch-v0"
+EVAL_ENVS = ("search",)
+"""The worlds ``roughnav evaluate dqn_object_search --env`` accepts: the search arena."""
+DETECTORS = ("geometric", "pixel")
+"""The object detectors of the search env: the geometric stand-in and the pixel detector."""
+
+
+@dataclass(frozen=True)
+class DqnObjectSearchConfig(PaperConfig):
+    """DQN vs Double DQN searching for and reaching a target object (Lee & Yusuf 2022)."""
+
+    seeds: tuple[int, ...] = param(
+        (0, 1, 2, 3, 4),
+        "independent training seeds, each training both agents",
+        "unstated in the paper (one run per agent); five as rliable recommends",
+        budget=True,
+    )
+    total_steps: int = param(150_000, "training steps per agent", "Table 2", budget=True)
+    gamma: float = param(0.99, "discount factor", "Table 2; Figs. 14/17 sweep it")
+    learning_rate: float = param(5e-4, "Adam learning rate", "Table 2")
+    buffer_size: int = param(1_000_000, "replay buffer capacity", "Table 2")
+    batch_size: int = param(64, "minibatch size", "Table 2")
+    exploration_initial_eps: float = param(1.0, "initial epsilon", "Table 2")
+    exploration_final_eps: float = param(0.02, "final epsilon", "Table 2")
+    exploration_fraction: float = param(
+        0.1,
+        "share of training over which epsilon anneals linearly",
+        "Table 2 'epsilon annealing factor 0.1', read as SB2's exploration_fraction",
+    )
+    target_update_interval: int = param(500, "steps between target-network copies", "Table 2")
+    net_arch: tuple[int, ...] = param(
+        (64, 64), "hidden layers of the Q-network", "Sec. 3.6: SB2's default MLP, 2 x 64"
+    )
+    learning_starts: int = param(1000, "random-policy steps before learning", "SB2 default")
+    train_freq: int = param(1, "environment steps per gradient step", "SB2 default")
+    detector_noise: float = param(
+        0.05,
+        "std of the geometric detector's confidence noise",
+        "unstated (the paper's SSD detector has its own errors); our choice",
+    )
+    evaluations: int = param(5, "independent test runs per agent", "Sec. 4, Table 3")
+    eval_episodes: int = param(
+        100, "episodes per test run", "Sec. 4: 100 test episodes", budget=True
+    )
+    detector_views: int = param(
+        300,
+        "random camera views on which the pixel and geometric detectors are compared",
+        "issue: a few hundred views",
+        budget=True,
+    )
+    device: str = device_param()
+
+    PROFILES: ClassVar = {
+        "smoke": {
+            "seeds": (0,),
+            "total_steps": 1500,
+            "eval_episodes": 5,
+            "detector_views": 20,
+        },
+        "quick": {"seeds": (0, 1), "total_steps": 60_000},
+        "paper": {},
+    }
+    HEADLINE: ClassVar[str] = "goals_ddqn"
+
+    def validate(self) -> None:
+        super().validate()
+        if not 0.0 < self.gamma < 1.0:
+            raise ParameterError("gamma", f"must be in (0, 1), got {self.gamma}")
+        if not 0.0 < self.exploration_fraction <= 1.0:
+            raise ParameterError("exploration_fraction", "must be in (0, 1]")
+        if not 0.0 <= self.exploration_final_eps <= self.exploration_initial_eps <= 1.0:
+            raise ParameterError(
+                "exploration_final_eps", "need 0 <= final <= initial <= 1 (epsilon)"
+            )
+        if self.evaluations < 2:
+            raise ParameterError("evaluations", "need at least 2 for a sample std")
+
+
+@dataclass(frozen=True)
+class DqnParams(TrainParams):
+    """What one training run of an agent gets (``total_steps`` from :class:`TrainParams`):
+    the config's learner and detector fields, and which agent (:data:`AGENTS`) it is."""
+
+    agent: str
+    gamma: float
+    learning_rate: float
+    buffer_size: int
+    batch_size: int
+    exploration_initial_eps: float
+    exploration_final_eps: float
+    exploration_fraction: float
+    target_update_interval: int
+    net_arch: tuple[int, ...]
+    learning_starts: int
+    train_freq: int
+    detector_noise: float
+    device: str
+
+    @classmethod
+    def of(cls, config: DqnObjectSearchConfig, agent: str) -> DqnParams:
+        """The parameters of ``agent``'s runs under ``config``."""
+        return cls(
+            total_steps=config.total_steps,
+            agent=agent,
+            gamma=config.gamma,
+            learning_rate=config.learning_rate,
+            buffer_size=config.buffer_size,
+            batch_size=config.batch_size,
+            exploration_initial_eps=config.exploration_initial_eps,
+            exploration_final_eps=config.exploration_final_eps,
+            exploration_fraction=config.exploration_fraction,
+            target_update_interval=config.target_update_interval,
+            net_arch=tuple(config.net_arch),
+            learning_starts=config.learning_starts,
+            train_freq=config.train_freq,
+            detector_noise=config.detector_noise,
+            device=config.device,
+        )
+
+
+PAPER = Paper(
+    PAPER_ID,
+    "Lee & Yusuf: DQN vs Double DQN searching for and reaching a target object",
+    DqnObjectSearchConfig,
+    evaluator=f"roughnav.papers.{PAPER_ID}.evaluate:evaluate_cli",
+    sweep_plotter=f"roughnav.papers.{PAPER_ID}.figures:sweep_figures",
+)
+"""This paper's entry in the book (:mod:`roughnav.registry` finds it here)."""

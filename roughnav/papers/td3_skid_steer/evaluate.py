@@ -1,0 +1,208 @@
+"""td3_skid_steer's test episodes: saved agents as policies, the episode loop with its
+per-episode measurements, every run's test table and ``roughnav evaluate td3_skid_steer``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+from typing import Any, Self
+
+import pandas as pd
+
+from roughnav import paths
+from roughnav.agents.policy import Policy, SB3Policy
+from roughnav.agents.td3 import QStatTD3
+from roughnav.config import ParameterError
+from roughnav.envs.skid_steer import CONTROL_DT, GOAL_RADIUS, V_MAX
+from roughnav.evaluation import saved_runs
+from roughnav.experiment import EVAL_SEED_OFFSET, MODEL_FILE, RunSpec, load_params, parallel_map
+from roughnav.papers.td3_skid_steer.config import (
+    NEAR_GOAL,
+    PAPER_ID,
+    WORLDS,
+    Td3SkidSteerConfig,
+    Td3SkidSteerParams,
+    variant_name,
+)
+from roughnav.papers.td3_skid_steer.train import make_env
+
+
+def load_model(path: Path) -> QStatTD3:
+    """A saved agent, on the CPU. SB3 warns, loading one trained with n-step returns, that
+    ``n_steps`` is ignored beside the saved ``NStepReplayBuffer`` class: the buffer is set up
+    from that class and its saved n and γ, so the warning is silenced here."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="`n_steps=", category=UserWarning)
+        return QStatTD3.load(path, device="cpu")
+
+
+class Td3Policy(SB3Policy):
+    """A saved TD3 agent as a :class:`~roughnav.agents.policy.Policy`: its deterministic
+    actor (``predict(obs, deterministic=True)``)."""
+
+    algorithm = QStatTD3
+
+    @classmethod
+    def load(cls, path: Path) -> Self:
+        return cls(load_model(path))
+
+
+def run_episodes(
+    policy: Policy,
+    world: str,
+    robot: str,
+    n_episodes: int,
+    seed: int,
+    physics_hz: float = 120.0,
+    goal_sigma: tuple[float, float] = (1.5, 3.5),
+) -> pd.DataFrame:
+    """``n_episodes`` test episodes (goals at the curriculum's final σ); one row per episode.
+
+    Columns: ``outcome`` (success / collision / timeout), ``steps``, ``time_s``, ``path_m``,
+    ``start_distance_m``, ``near_goal_s`` (time within :data:`NEAR_GOAL` of the goal before
+    the episode ended), ``near_goal_excess_s`` (the same less the time a straight drive at
+    v_max spends there, for successes), ``min_clearance_m``. Trajectories, goals and
+    commands are in ``attrs``.
+    """
+    env = make_env(world, robot, physics_hz=physics_hz, goal_sigma=goal_sigma)
+    rows, trajectories, goals = [], [], []
+    try:
+        for k in range(n_episodes):
+            obs, info = env.reset(seed=seed * 100_003 + k)
+            policy.reset()
+            u = env.unwrapped
+            s = u.robot.state()
+            goal = tuple(u.goal)
+            points, path, near, clearance = [(s.x, s.y)], 0.0, 0, math.inf
+            steps, outcome = 0, "timeout"
+            while True:
+                obs, _, terminated, truncated, info = env.step(policy.act(obs))
+                steps += 1
+                s2 = u.robot.state()
+                path += math.hypot(s2.x - s.x, s2.y - s.y)
+                s = s2
+                points.append((s.x, s.y))
+                near += int(info["distance"] < NEAR_GOAL)
+                clearance = min(clearance, info["clearance"])
+                if info["is_success"]:
+                    outcome = "success"
+                if info["collision"]:
+                    outcome = "collision"
+                if terminated or truncated:
+                    break
+            start_d = math.hypot(goal[0] - points[0][0], goal[1] - points[0][1])
+            straight = max(min(NEAR_GOAL, start_d) - GOAL_RADIUS, 0.0) / V_MAX
+            rows.append(
+                {
+                    "episode": k,
+                    "outcome": outcome,
+                    "steps": steps,
+                    "time_s": steps * CONTROL_DT,
+                    "path_m": path,
+                    "start_distance_m": start_d,
+                    "near_goal_s": near * CONTROL_DT,
+                    "near_goal_excess_s": near * CONTROL_DT - straight
+                    if outcome == "success"
+                    else float("nan"),
+                    "min_clearance_m": clearance,
+                }
+            )
+            trajectories.append(points)
+            goals.append(goal)
+    finally:
+        env.close()
+    table = pd.DataFrame(rows)
+    table.attrs["trajectories"] = trajectories
+    table.attrs["goals"] = goals
+    return table
+
+
+def episode_metrics(episodes: pd.DataFrame) -> dict[str, float]:
+    """Outcome rates; mean time, path length and near-goal time over the successes."""
+    ok = episodes[episodes["outcome"] == "success"]
+
+    def mean(col: str) -> float:
+        return float(ok[col].mean()) if len(ok) else float("nan")
+
+    return {
+        "success": float((episodes["outcome"] == "success").mean()),
+        "collision": float((episodes["outcome"] == "collision").mean()),
+        "timeout": float((episodes["outcome"] == "timeout").mean()),
+        "time_s": mean("time_s"),
+        "path_m": mean("path_m"),
+        "near_goal_s": mean("near_goal_s"),
+        "near_goal_excess_s": mean("near_goal_excess_s"),
+        "episodes": len(episodes),
+    }
+
+
+def evaluate_agent(
+    model_path: Path, world: str, n_episodes: int, seed: int, robot: str = "husky",
+    physics_hz: float = 120.0, goal_sigma: tuple[float, float] = (1.5, 3.5),
+) -> dict[str, float]:  # fmt: skip
+    """Metrics of a saved agent driving ``robot`` in ``world`` over fresh episodes."""
+    table = run_episodes(Td3Policy.load(model_path), world, robot, n_episodes, seed,
+                         physics_hz, goal_sigma)  # fmt: skip
+    return episode_metrics(table)
+
+
+def evaluate_cli(
+    profile: str, env: str, episodes: int, seed: int, agent: str | None = None
+) -> dict[str, Any]:
+    """``roughnav evaluate td3_skid_steer``: every saved seed of ``agent`` (default husky_B,
+    the model the paper tests everywhere) in environment ``env``."""
+    variant = agent or "husky_B"
+    allowed = [variant_name(w, "husky") for w in WORLDS] + ["diffdrive_B"]
+    runs = saved_runs(PAPER_ID, profile, variant, allowed, env, WORLDS, paths.RESULTS_DIR)
+    robot = variant.split("_")[0]
+    per_seed = {}
+    for run in runs:  # at the physics rate and goal spread the agent was trained with
+        try:
+            trained = load_params(run, Td3SkidSteerParams)
+        except FileNotFoundError as err:
+            raise ParameterError("profile", str(err)) from err
+        assert isinstance(trained, Td3SkidSteerParams)
+        per_seed[run.name] = evaluate_agent(run / MODEL_FILE, env, episodes, seed, robot,
+                                            trained.physics_hz, trained.goal_sigma)  # fmt: skip
+    return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
+            "episodes_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
+
+
+def _evaluate_task(task: tuple[Any, ...]) -> dict[str, Any]:
+    variant, seed, robot, world, path, n, eval_seed, hz, sigma = task
+    table = run_episodes(Td3Policy.load(path), world, robot, n, eval_seed, hz, sigma)
+    return {"variant": variant, "seed": seed, "world": world, **episode_metrics(table)}
+
+
+def evaluate_runs(config: Td3SkidSteerConfig, specs: list[RunSpec]) -> pd.DataFrame:
+    """Per (variant, seed, world): test metrics over ``config.eval_episodes`` episodes.
+
+    Every Husky agent is tested in all three environments (the paper tests the one trained
+    in B); other robots in B only. Evaluation seeds are disjoint from training seeds
+    (:data:`~roughnav.experiment.EVAL_SEED_OFFSET` + seed) and shared across agents, so all
+    agents face the same starts and goals.
+    """
+    tasks = []
+    for spec in specs:
+        assert isinstance(spec.params, Td3SkidSteerParams)
+        robot = spec.params.robot
+        worlds = WORLDS if robot == "husky" else ("B",)
+        for world in worlds:
+            tasks.append((spec.variant, spec.seed, robot, world, spec.run_dir / MODEL_FILE,
+                          config.eval_episodes, EVAL_SEED_OFFSET + spec.seed, config.physics_hz,
+                          (config.goal_sigma_start, config.goal_sigma_end)))  # fmt: skip
+    return pd.DataFrame(parallel_map(_evaluate_task, tasks, desc="testing"))
+
+
+def sample_trajectories(
+    model_path: Path,
+    n: int,
+    seed: int,
+    physics_hz: float = 120.0,
+    goal_sigma: tuple[float, float] = (1.5, 3.5),
+) -> dict[str, pd.DataFrame]:
+    """``n`` test episodes of one agent in each environment, with their trajectories."""
+    policy = Td3Policy.load(model_path)
+    return {w: run_episodes(policy, w, "husky", n, seed, physics_hz, goal_sigma) for w in WORLDS}
