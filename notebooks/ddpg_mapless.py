@@ -38,29 +38,29 @@ import imageio.v3 as iio
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from IPython.display import display
+from IPython.display import Markdown, display
 
-from roughnav import registry, sweep_merge
-from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
-from roughnav.experiment import load_episodes, run_all
+from roughnav import registry, sweep_merge, verdicts
+from roughnav.evaluation import interval_estimate
+from roughnav.experiment import MODEL_FILE, load_episodes, run_all
 from roughnav.papers.ddpg_mapless import analysis, evaluate, figures, train
-from roughnav.papers.ddpg_mapless.config import EVAL_WORLDS, TEST_FLOOR_VARIANT
-from roughnav.plotting import draw_layout, draw_targets, mean_band, save_figure, use_style
-from roughnav.results import save_table, write_metrics
+from roughnav.papers.ddpg_mapless.config import TEST_FLOOR_VARIANT
+from roughnav.plotting import mean_band, save_figure, use_style
+from roughnav.results import out_path, save_table, write_metrics
 
 use_style()
 out = Path(out_dir)
 paper = registry.get("ddpg_mapless")
 facts = paper.facts()
 config = registry.resolve("ddpg_mapless", profile, seeds, overrides)
-paper.setup_table()
+analysis.show_table(paper.setup_table())
 
 # %% [markdown]
 # Our configuration for this profile — every field with its source (`paper` profile values
 # are the paper's and the authors' code's):
 
 # %%
-config.table()
+analysis.show_table(config.table())
 
 # %% [markdown]
 # ### Deviations from the paper
@@ -116,7 +116,18 @@ config.table()
 # Deviations 8 and 9 change how `quick` trains, and deviation 8 also the robot it is
 # evaluated on (the authors' test-mode robot); the evaluation worlds, reward, observation
 # and action are the paper's at every profile. What each contributes is measured by the
-# sweep `deviations` (section 7).
+# sweep `deviations` (section 7), whose point with the paper's own training gets its own
+# rows in the verdicts of section 9. The deviations this run uses, computed from its
+# config and passed to every verdict:
+
+# %%
+used_deviations = analysis.run_deviations(config)
+display(
+    Markdown(
+        "\n".join(f"- {d}" for d in used_deviations)
+        or "- none of deviations 8 and 9: this run trains as the paper does"
+    )
+)
 
 # %% [markdown]
 # ## 2. Train: the curriculum (a → b) and, as an ablation, (b) from scratch
@@ -127,35 +138,56 @@ config.table()
 # %%
 print(
     f"stage (b) world: {config.stage_b_world}; robot speed floor in training and "
-    f"evaluation: {config.robot_min_speed} m/s"
+    f"evaluation: {config.robot_min_speed:.2f} m/s"
 )
 specs = train.run_specs(config, out / "agents")
+seed_list = ", ".join(map(str, config.seeds))  # for the sentences below
 records = run_all(specs)
-pd.DataFrame(
-    [
-        {"variant": r["variant"], "seed": r["seed"], "wall_s": r["wall_seconds"], **r["summary"]}
-        for r in records
-    ]
+analysis.show_table(
+    pd.DataFrame(
+        [
+            {
+                "variant": r["variant"],
+                "seed": r["seed"],
+                "wall_s": r["wall_seconds"],
+                **r["summary"],
+            }
+            for r in records
+        ]
+    ),
+    precision=1,
 )
 
 # %% [markdown]
 # ### Fig. 3 analogue: training curves of stage (a) and stage (b)
 
 # %%
-curves = analysis.training_curves(load_episodes(specs), window=max(config.steps_stage_a // 10, 100))
+window = max(config.steps_stage_a // 10, 100)
+curves = analysis.training_curves(load_episodes(specs), window=window)
 fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
 for variant, label in (("curriculum", "curriculum a → b"), ("scratch", "(b) from scratch")):
     part = curves[curves["variant"] == variant]
     mean_band(axes[0], part, "timestep", "return", label=label)
     mean_band(axes[1], part, "timestep", "success_rate", label=label)
 for ax in axes:
-    ax.axvline(config.steps_stage_a, color="0.5", ls="--", lw=1)
-    ax.set_xlabel("training step")
-axes[0].set(ylabel="episode return", title="Fig. 3 analogue: return")
+    ax.axvline(config.steps_stage_a, color="0.5", ls="--", lw=1, label="stage (b) starts")
+    ax.set_xlabel("training step (env steps)")
+axes[0].set(ylabel="episode return (reward units)", title="Fig. 3 analogue: return")
 axes[1].set(ylabel="targets reached / attempted", title="Fig. 3 analogue: success rate")
-axes[1].text(config.steps_stage_a, 0.02, " stage (b) starts", color="0.4", fontsize=8)
-axes[0].legend()
+axes[0].legend(fontsize=8)
+axes[1].legend(fontsize=8)
 save_figure(fig, out, "fig3_training_curves")
+plt.show()
+last = curves[curves["timestep"] == curves.groupby("variant")["timestep"].transform("max")]
+final = last.groupby("variant")["success_rate"].mean()
+display(
+    Markdown(
+        f"In the last {window}-step bin of training the curriculum agents reach "
+        f"{final.get('curriculum', np.nan):.0%} of the targets they attempt and the agents "
+        f"trained on stage (b)'s world from scratch {final.get('scratch', np.nan):.0%} (mean "
+        f"over seeds {seed_list}; the band spans them)."
+    )
+)
 
 # %% [markdown]
 # ## 3. Evaluation on world (b) and the two unseen worlds
@@ -163,38 +195,55 @@ save_figure(fig, out, "fig3_training_curves")
 # Every agent drives to `eval_targets` fresh targets per world (evaluation seeds disjoint
 # from training seeds), on the robot it was trained with (its speed floor). A target ends as
 # reached, collision (the robot restarts) or time-out. World (b) is the paper's stage (b),
-# four corner cubes, whichever world stage (b) trained in.
+# four corner cubes, whichever world stage (b) trained in. The table gives the IQM over
+# seeds with a bootstrap CI over seeds (rliable); the verdicts of section 9 use CIs over
+# seeds and targets.
 
 # %%
-driven = evaluate.drive_runs(config, specs)  # the driven targets, kept for section 7
+driven = evaluate.drive_runs(config, specs)  # the driven targets, kept for sections 7 and 9
 per_seed = evaluate.evaluate_runs(config, specs, driven=driven)
 save_table(per_seed, out, "evaluation_per_seed")
 table = analysis.aggregate(per_seed)
-table.insert(2, "paper_success", table["world"].map({"unseen1": 1.0}).astype(object))
+table.insert(2, "paper_success", table["world"].map(analysis.paper_success()).astype(object))
 save_table(table, out, "evaluation")
-table
+analysis.show_table(table)
+ev = table.set_index(["variant", "world"])
+display(
+    Markdown(
+        "The curriculum agents reach "
+        + ", ".join(
+            f"{ev.loc[('curriculum', w), 'success']:.2f} of the targets in world {w} "
+            f"({ev.loc[('curriculum', w), 'collision']:.2f} collide, "
+            f"{ev.loc[('curriculum', w), 'timeout']:.2f} time out)"
+            for w in ("b", "unseen1", "unseen2")
+        )
+        + f"; a reached target takes {ev.loc[('curriculum', 'unseen1'), 'time_s']:.1f} s in "
+        f"unseen env 1 and {ev.loc[('curriculum', 'unseen2'), 'time_s']:.1f} s in unseen env 2 "
+        f"(IQM over seeds {seed_list} of {int(ev['targets_per_seed'].max())} targets "
+        "each)."
+    )
+)
 
 # %% [markdown]
 # ### Fig. 4 analogue: the worlds and the curriculum agent's trajectories
 
 # %%
 best = next(s for s in specs if s.variant == "curriculum")
-fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
-for ax, world in zip(axes, EVAL_WORLDS, strict=True):
-    env = evaluate.make_eval_env(world, config.eval_arrive_distance,
-                           robot_min_speed=config.robot_min_speed)  # fmt: skip
-    run = evaluate.drive_targets(
-        evaluate.policy_of(evaluate.load_model(best.run_dir / "model.zip")), env, 5, 7, 250
-    )
-    draw_layout(ax, env.arena.layout)
-    for points, row in zip(run.attrs["trajectories"], run.to_dict("records"), strict=True):
-        xy = np.asarray(points)
-        ax.plot(xy[:, 0], xy[:, 1], lw=1.2)
-        ax.plot(row["goal_x"], row["goal_y"], marker="*", ms=10, color="tab:green")
-    ax.set_title(f"world {world}: {', '.join(run['outcome'])}", fontsize=8)
-    env.close()
-fig.suptitle("Fig. 4 analogue: five targets per world (seed-0 curriculum agent)")
+fig4 = analysis.fig4_runs(config, best.run_dir / MODEL_FILE)
+fig = figures.plot_fig4(fig4, f"seed-{best.seed} curriculum agent")
 save_figure(fig, out, "fig4_worlds_trajectories")
+plt.show()
+display(
+    Markdown(
+        f"Of {len(next(iter(fig4.values()))[1])} targets per world the seed-{best.seed} agent "
+        "reaches "
+        + ", ".join(
+            f"{int((run['outcome'] == 'reached').sum())} in world {w}"
+            for w, (_, run) in fig4.items()
+        )
+        + "; the legend gives each target's outcome."
+    )
+)
 
 # %% [markdown]
 # ## 4. Fig. 5 analogue: DDPG against RRT* on the same numbered targets
@@ -208,51 +257,68 @@ save_figure(fig, out, "fig4_worlds_trajectories")
 # elsewhere.
 
 # %%
-fig5 = analysis.fig5_sequence(config, best.run_dir / "model.zip")
-fig, axes = plt.subplots(1, 2, figsize=(10, 4.6))
-for ax, name in zip(axes, ("rrt", "ddpg"), strict=True):
-    draw_layout(ax, fig5["layout"])
-    draw_targets(ax, fig5["targets"])
-    paths = (
-        [r["trajectory"] for r in fig5["rrt"]]
-        if name == "rrt"
-        else fig5["ddpg"].attrs["trajectories"]
-    )
-    for points in paths:
-        xy = np.asarray(points)
-        ax.plot(xy[:, 0], xy[:, 1], lw=1.3)
-axes[0].set_title("Fig. 5a analogue: RRT* + pure pursuit")
-axes[1].set_title("Fig. 5b analogue: DDPG agent")
+fig5 = analysis.fig5_sequence(config, best.run_dir / MODEL_FILE)
+fig = figures.plot_fig5(fig5)
 save_figure(fig, out, "fig5_rrt_vs_ddpg")
+plt.show()
 fig5_lengths = analysis.fig5_table(fig5, config.eval_arrive_distance)
 save_table(fig5_lengths, out, "fig5_path_lengths")
-fig5_lengths
+analysis.show_table(fig5_lengths)
+both = fig5_lengths.dropna(subset=["ratio_ddpg_over_rrt"])
+display(
+    Markdown(
+        f"DDPG reaches {int((fig5_lengths['ddpg_outcome'] == 'reached').sum())} and RRT* "
+        f"{int((fig5_lengths['rrt_outcome'] == 'reached').sum())} of the {len(fig5_lengths)} "
+        f"targets; over the {len(both)} both reach, DDPG's detour is "
+        f"{both['ddpg_detour'].mean():.2f} and RRT*'s {both['rrt_detour'].mean():.2f} on "
+        f"average (1.00 is the straight line), a mean ratio of "
+        f"{both['ratio_ddpg_over_rrt'].mean():.2f}."
+        if len(both)
+        else "No target is reached by both planners: there is no ratio to compare."
+    )
+)
 
 # %% [markdown]
-# ## 5. Fig. 6 analogue: reacting to a static and to a moving cube
+# ## 5. Fig. 6 analogue: reacting to the same cube, static and moving
 #
-# The same start, goal and agent in three probes: no obstacle, a static cube ahead, and a
-# cube crossing the path at 0.2 m/s. The reaction time is the first moment the agent's
-# command departs (by more than 0.1 in normalised units) from what it does with no obstacle.
+# Does the agent react earlier to a moving cube? A fair test keeps everything else equal:
+# in each probe the same agent starts at the same pose with the same goal, and the cube
+# starts at the same place on the straight line between them — absent, standing still, or
+# crossing the line at 0.2 m/s (alternately to the robot's left and right). Eight start
+# poses (one approach direction in each eighth of the circle, the cube placed in the central
+# 0.8 × 0.8 m, drawn from a fixed seed) and every trained curriculum agent: evaluation only,
+# deterministic. A reaction is the first step a command departs from the obstacle-free run's
+# by more than 0.1 (normalised); a run that never departs is censored at the end of the
+# compared steps. Per probe: ω's reaction to each cube, the lead (static minus moving), the
+# time the linear command stays below the obstacle-free run's, and how each run ends.
 
 # %%
-probe = analysis.fig6_probe(config, best.run_dir / "model.zip")
-reaction = analysis.reaction_times(probe)
-fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharex=True)
-for name, style in (("none", ":"), ("static", "-"), ("moving", "--")):
-    part = probe[probe["probe"] == name]
-    axes[0].plot(part["t_s"], part["v"], ls=style, label=name)
-    axes[1].plot(part["t_s"], part["omega"], ls=style, label=name)
-for name, color in (("static", "tab:orange"), ("moving", "tab:green")):
-    for ax in axes:
-        if np.isfinite(reaction[name]):
-            ax.axvline(reaction[name], color=color, lw=0.8)
-axes[0].set(xlabel="time (s)", ylabel="v (m/s)", title="Fig. 6 analogue: linear velocity")
-axes[1].set(xlabel="time (s)", ylabel="ω (rad/s)", title="Fig. 6 analogue: angular velocity")
-axes[0].legend()
+traces = evaluate.fig6_probes(config, specs)
+reactions = evaluate.probe_reactions(traces)
+traces.to_csv(out_path(out, "fig6_traces.csv"), index=False)
+save_table(reactions, out, "fig6_probes")
+fig = figures.plot_fig6(traces, reactions, seed=best.seed, pose=0)
 save_figure(fig, out, "fig6_static_vs_moving")
-save_table(probe, out, "fig6_probe")
-pd.Series(reaction, name="reaction time (s)")
+plt.show()
+analysis.show_table(reactions, precision=1)
+n_probes = len(reactions)
+display(
+    Markdown(
+        f"Over {n_probes} probes (seeds {', '.join(map(str, sorted(set(reactions['seed']))))} × "
+        f"{reactions['pose'].nunique()} start poses) ω departs from the obstacle-free run's "
+        f"after {reactions['reaction_static_s'].mean():.2f} s with the static cube and "
+        f"{reactions['reaction_moving_s'].mean():.2f} s with the moving one (mean lead "
+        f"{reactions['omega_lead_s'].mean():+.2f} s; the moving cube is reacted to earlier in "
+        f"{int((reactions['omega_lead_s'] > 0).sum())} probes, later in "
+        f"{int((reactions['omega_lead_s'] < 0).sum())}). The agent slows down for "
+        f"{reactions['slow_static_s'].mean():.1f} s facing the static cube and "
+        f"{reactions['slow_moving_s'].mean():.1f} s facing the moving one. "
+        f"{int(reactions['collision_moving'].sum())} of {n_probes} moving-cube runs and "
+        f"{int((reactions['outcome_static'] == 'collision').sum())} static-cube runs end in a "
+        f"collision; {int((reactions['outcome_static'] == 'reached').sum())} static and "
+        f"{int((reactions['outcome_moving'] == 'reached').sum())} moving runs reach the goal."
+    )
+)
 
 # %% [markdown]
 # ## 6. Ablation: is the curriculum needed?
@@ -264,7 +330,16 @@ pd.Series(reaction, name="reaction time (s)")
 ablation = table[table["world"] == "unseen1"][["variant", "success", "success_ci", "collision",
                                                "time_s", "path_m", "seeds"]]  # fmt: skip
 save_table(ablation, out, "ablation_curriculum_vs_scratch")
-ablation
+analysis.show_table(ablation)
+abl = ablation.set_index("variant")
+display(
+    Markdown(
+        f"In unseen env 1 the curriculum agents reach {abl.loc['curriculum', 'success']:.2f} "
+        f"{abl.loc['curriculum', 'success_ci']} of the targets and the agents trained from "
+        f"scratch {abl.loc['scratch', 'success']:.2f} {abl.loc['scratch', 'success_ci']} "
+        "(IQM over seeds, CI over seeds)."
+    )
+)
 
 # %% [markdown]
 # ## 7. Staying put, the speed floor, and what each deviation contributes
@@ -282,7 +357,14 @@ ablation
 cur_specs = [s for s in specs if s.variant == "curriculum"]
 stalls = analysis.stall_analysis(config, cur_specs, driven=driven)
 save_table(stalls, out, "stalls_unseen1")
-stalls
+analysis.show_table(stalls)
+display(
+    Markdown(
+        f"{int(stalls['timeouts'].sum())} of the curriculum agents' "
+        f"{int(stalls['targets'].sum())} targets in unseen env 1 time out, and "
+        f"{int(stalls['staying_put'].sum())} of those time-outs end with the robot staying put."
+    )
+)
 
 # %% [markdown]
 # The authors' own test loop never lets the linear command fall below 0.05 m/s
@@ -298,11 +380,21 @@ if config.speed_floor == "test":
         pd.concat([per_seed[per_seed["variant"] == "curriculum"], floor_seed])
     )
     save_table(floor_table, out, "evaluation_test_floor")
-    display(floor_table[["variant", "world", "success", "success_ci", "collision",
-                         "collision_ci", "timeout", "timeout_ci"]])  # fmt: skip
+    analysis.show_table(floor_table[["variant", "world", "success", "success_ci", "collision",
+                                     "collision_ci", "timeout", "timeout_ci"]])  # fmt: skip
+    ft = floor_table.set_index(["variant", "world"])
+    display(
+        Markdown(
+            f"In unseen env 1 the authors' test mode takes success from "
+            f"{ft.loc[('curriculum', 'unseen1'), 'success']:.2f} to "
+            f"{ft.loc[(TEST_FLOOR_VARIANT, 'unseen1'), 'success']:.2f} and collisions from "
+            f"{ft.loc[('curriculum', 'unseen1'), 'collision']:.2f} to "
+            f"{ft.loc[(TEST_FLOOR_VARIANT, 'unseen1'), 'collision']:.2f}."
+        )
+    )
 else:
     print(
-        f"trained and evaluated with the floor ({config.robot_min_speed} m/s): the test "
+        f"trained and evaluated with the floor ({config.robot_min_speed:.2f} m/s): the test "
         "mode is the plain evaluation of section 3"
     )
 
@@ -314,7 +406,8 @@ else:
 # floor at test time only or always, and stage (b) in the paper's corner cubes or in random
 # layouts — four points, everything else at this profile. Where the floor is at test time
 # only, the curriculum agents are reported twice: evaluated plain (no floor) and in the
-# authors' test mode. Here we read its merged table if it has been run at this profile.
+# authors' test mode. Here we read its merged table if it has been run at this profile; its
+# point `speed_floor=test, stage_b_world=b` is the paper's own training, judged in section 9.
 
 # %%
 merged_dev = sweep_merge.load_merged("ddpg_mapless", profile, "deviations", hint=True)
@@ -324,11 +417,23 @@ if merged_dev is not None:
     deviations = analysis.deviations_table(
         merged_dev, pd.read_csv(saved) if saved.exists() else None
     )
-    save_figure(
-        figures.plot_deviations(deviations, analysis.paper_success()), out, "deviations_sweep"
-    )
+    fig = figures.plot_deviations(deviations, analysis.paper_success())
+    save_figure(fig, out, "deviations_sweep")
+    plt.show()
     save_table(deviations, out, "deviations_sweep")
-deviations
+    analysis.show_table(deviations)
+    dv = deviations[(deviations["variant"] == "curriculum") & (deviations["world"] == "unseen1")]
+    display(
+        Markdown(
+            "Success of the curriculum agents in unseen env 1 (IQM over seeds): "
+            + "; ".join(
+                f"floor {r['speed_floor']}, stage (b) {r['stage_b_world']}: {r['success']:.2f} "
+                f"[{r['success_low']:.2f}, {r['success_high']:.2f}]"
+                for r in dv.to_dict("records")
+            )
+            + "."
+        )
+    )
 
 # %% [markdown]
 # ### Training length: the `budget` sweep
@@ -344,70 +449,79 @@ budget = None
 if merged is not None:
     saved = sweep_merge.sweep_folder("ddpg_mapless", profile, "budget") / "aggregated.csv"
     budget = analysis.budget_table(merged, pd.read_csv(saved) if saved.exists() else None)
-    save_figure(figures.plot_budget_sweep(budget, analysis.paper_success()), out, "budget_sweep")
+    fig = figures.plot_budget_sweep(budget, analysis.paper_success())
+    save_figure(fig, out, "budget_sweep")
+    plt.show()
     save_table(budget, out, "budget_sweep")
-budget
+    analysis.show_table(budget)
+    bu = budget[(budget["variant"] == "curriculum") & (budget["world"] == "unseen1")]
+    bu = bu.sort_values("steps_stage_b")
+    display(
+        Markdown(
+            "Success of the curriculum agents in unseen env 1 (IQM over seeds) against "
+            "stage-(b) steps: "
+            + "; ".join(f"{r['steps_stage_b']}: {r['success']:.2f}" for r in bu.to_dict("records"))
+            + "."
+        )
+    )
 
 # %% [markdown]
 # ## 8. One episode in unseen world 1
 
 # %%
-frames = evaluate.episode_frames(best.run_dir / "model.zip", "unseen1", seed=3, steps=250)
+frames = evaluate.episode_frames(best.run_dir / MODEL_FILE, "unseen1", seed=3, steps=250)
 iio.imwrite(out / "episode_unseen1.gif", np.stack(frames[::2]), duration=200, loop=0)
 plt.imshow(frames[-1])
 plt.axis("off")
 plt.title(f"last of {len(frames)} frames (episode_unseen1.gif)")
+plt.show()
 
 # %% [markdown]
 # ## 9. The paper against ours
+#
+# Each claim of `papers/ddpg_mapless.yaml` carries its rule, written before the run: the
+# metric, the comparison and an absolute tolerance with its reason (`roughnav.verdicts`).
+# Our estimate is the mean over seeds of each seed's mean, with a 95 % two-level bootstrap
+# CI (seeds, then targets or start poses within each seed) wherever per-target outcomes
+# exist; the method and n stand beside each CI. A claim that passes only with this run's
+# deviations reads *reproduced with deviations* and names them; the paper's own training,
+# read from the `deviations` sweep (one rate per seed there, so a CI over seeds only), has
+# rows of its own.
 
 # %%
-cur = per_seed[per_seed["variant"] == "curriculum"]
-success1 = interval_estimate(cur[cur["world"] == "unseen1"]["success"].to_numpy())
-success2 = interval_estimate(cur[cur["world"] == "unseen2"]["success"].to_numpy())
-time1 = cur[cur["world"] == "unseen1"]["time_s"].mean()
-time2 = cur[cur["world"] == "unseen2"]["time_s"].mean()
-ratio = fig5_lengths["ratio_ddpg_over_rrt"].dropna()
-source = "papers/ddpg_mapless.yaml"
-numbers = paper_vs_ours(
-    [("success rate, unseen env 1", facts["reported"]["success_unseen1"]["value"], success1)],
-    tolerance=0.1,
-    source=source,
+claims = verdicts.claims(facts)
+targets = evaluate.target_outcomes(driven)
+measured = analysis.measure_claims(targets, fig5_lengths, best.seed, reactions)
+paper_setup = analysis.paper_setup_measurements(merged_dev, profile)
+rows = analysis.verdict_rows(claims, measured, used_deviations, paper_setup)
+reported = verdicts.verdict_table(rows)
+verdicts.save(reported, out, "reported_vs_ours")
+verdicts.show(reported)
+counts = reported["verdict"].value_counts()
+display(
+    Markdown(
+        f"Of {len(reported)} rows ({len(claims)} claims, and the paper's own training for "
+        f"the success rates): "
+        + ", ".join(f"{counts[v]} {v}" for v in verdicts.VOCABULARY if v in counts)
+        + "."
+    )
 )
-claims = claims_table(
-    [
-        (
-            "unseen env 2: targets reached, more slowly",
-            "reached eventually, taking longer",
-            f"success {success2}; {time2:.1f} s vs {time1:.1f} s per target",
-            success2.value > 0.5 and time2 > time1,
-        ),
-        (
-            "earlier reaction to a moving cube (Fig. 6)",
-            "angular velocity changes ahead of the static case",
-            f"moving {reaction['moving']:.1f} s vs static {reaction['static']:.1f} s",
-            reaction["moving"] < reaction["static"],
-        ),
-        (
-            "longer, loopier paths than RRT* (Fig. 5)",
-            "circles and U-turns compared with RRT*",
-            f"DDPG / RRT* detour {ratio.mean():.2f} over the {len(ratio)} of "
-            f"{config.fig5_targets} targets both reached (the rule needs half)",
-            len(ratio) >= config.fig5_targets / 2 and ratio.mean() > 1.0,
-        ),
-    ],
-    source=source,
-)
-verdicts = pd.concat([numbers, claims], ignore_index=True)
-save_table(verdicts, out, "reported_vs_ours")
-write_metrics(
+
+# %% [markdown]
+# The per-seed values each verdict rests on (for the Fig. 5 ratio, the one seed whose
+# sequence was driven; for the paper's own training, the sweep's seeds):
+
+# %%
+claims_per_seed = analysis.per_seed_table(claims, measured, paper_setup)
+save_table(claims_per_seed, out, "reported_vs_ours_per_seed")
+analysis.show_table(claims_per_seed)
+
+# %%
+headline = measured["success_unseen1"].estimate
+metrics = write_metrics(
     out,
     {
-        "success_unseen1": success1.value,
-        "success_unseen2": success2.value,
-        "reaction_static_s": reaction["static"],
-        "reaction_moving_s": reaction["moving"],
-        "path_ratio_ddpg_rrt": float(ratio.mean()) if len(ratio) else float("nan"),
+        **{m: (v.estimate.value if v.estimate else float("nan")) for m, v in measured.items()},
         "timeouts_staying_put_unseen1": float(
             stalls["staying_put"].sum() / max(stalls["timeouts"].sum(), 1)
         ),
@@ -418,12 +532,19 @@ write_metrics(
         else float("nan"),
     },
     headline="success_unseen1",
-    ci=(success1.low, success1.high),
+    ci=(headline.low, headline.high) if headline else None,
     sweep_metrics=analysis.sweep_rows(
         per_seed if floor_seed is None else pd.concat([per_seed, floor_seed])
     ),
 )
-verdicts
+
+# %%
+paragraphs = analysis.found_paragraphs(
+    rows,
+    analysis.likely_causes(targets, fig5_lengths, reactions),
+    analysis.paper_setup_causes(merged_dev),
+)
+display(Markdown(verdicts.found_section(paragraphs, reported)))
 
 # %% [markdown]
 # ## Exercises

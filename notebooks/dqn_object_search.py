@@ -35,22 +35,27 @@ out_dir = "../results/dqn_object_search/quick"  # where figures, tables, agents 
 import math
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import pandas as pd
+from IPython.display import Markdown, display
 
-from roughnav import registry, sweep_merge
+from roughnav import registry, sweep_merge, verdicts
 from roughnav.envs import object_search as search
-from roughnav.evaluation import claims_table, interval_estimate, paper_vs_ours
+from roughnav.evaluation import interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
 from roughnav.papers.dqn_object_search import analysis, evaluate, figures, train
 from roughnav.papers.dqn_object_search.config import AGENTS
+from roughnav.paths import RESULTS_DIR
 from roughnav.plotting import save_figure, use_style
 from roughnav.results import save_table, write_metrics
 
 use_style()
+pd.set_option("display.max_colwidth", None)  # every table in full, never "..."
 out = Path(out_dir)
 paper = registry.get("dqn_object_search")
 facts = paper.facts()
 config = registry.resolve("dqn_object_search", profile, seeds, overrides)
+deviations = analysis.profile_deviations(config.to_dict())
 paper.setup_table()
 
 # %% [markdown]
@@ -97,7 +102,7 @@ pd.DataFrame(
         }
         for deg in (90, 45, 0, -45, -90, 180)
     ]
-).round(2)
+).round(2)  # rewards of at most ±5, to the cent
 
 # %% [markdown]
 # ### Deviations from the paper
@@ -132,8 +137,14 @@ pd.DataFrame(
 #    on 2 seeds, at the step count its config table shows; ε anneals over the same first
 #    10 % of training, so the schedule keeps its shape.
 # 7. **Seeds and test runs.** The paper trains one agent of each kind; we train several
-#    seeds and give each the paper's protocol (five test runs of 100 episodes), then aggregate
-#    over seeds with IQM and 95 % stratified-bootstrap CIs.
+#    seeds and give each the paper's protocol (five test runs of 100 episodes). Every claim is
+#    judged in section 7 by the rule it carries in `papers/dqn_object_search.yaml`, on a 95 % CI
+#    that resamples the seeds and then the episodes within each seed (method and n beside it).
+#
+# The deviations of this profile's config from the paper's, which every verdict names:
+
+# %%
+print("\n".join(f"- {d}" for d in deviations) or "- none: this is the paper's budget")
 
 # %% [markdown]
 # ## 2. Train DQN and Double DQN
@@ -145,7 +156,8 @@ specs = train.run_specs(config, out / AGENTS_DIR)
 records = run_all(specs)
 cost = analysis.training_cost(records, config.total_steps)
 save_table(cost, out, "training_cost")
-cost
+display(cost.round({"wall_s": 1, "steps_per_s": 1}))
+Markdown(analysis.cost_sentence(cost))
 
 # %% [markdown]
 # ### Figs. 12/15 and 13/16 analogues: average cumulative reward and TD error
@@ -160,38 +172,49 @@ curves = analysis.training_curves(episodes, window=100)
 binned = analysis.bin_curves(curves, config.total_steps)
 fig = figures.plot_training(binned)
 save_figure(fig, out, "fig12_13_15_16_training")
+plt.show()
+trained = evaluate.RunData(episodes, config.to_dict())
+Markdown(figures.training_caption(analysis.claims_per_seed(trained), binned))
 
 # %% [markdown]
 # ## 3. Table 3 analogue: five test runs of 100 episodes per agent
 #
 # Greedy policies (no exploration), the paper's protocol: every agent runs five independent
 # tests of `eval_episodes` episodes; each test counts the cans reached. Evaluation seeds are
-# disjoint from training seeds.
+# disjoint from training seeds. Every episode is kept (`table3_per_episode`): the CIs of
+# section 7 resample the seeds, then the episodes within each seed.
 
 # %%
-per_run = evaluate.evaluate_runs(config, specs)
-save_table(per_run, out, "table3_per_test_run")
+test_episodes = evaluate.evaluate_runs(config, specs)
+save_table(test_episodes, out, evaluate.PER_EPISODE_TABLE)
+per_run = evaluate.per_test_run(test_episodes)
+save_table(per_run, out, evaluate.PER_RUN_TABLE)
 per_seed = analysis.table3(per_run)
 save_table(per_seed, out, "table3_per_seed")
-per_seed
+display(per_seed.round({"mean": 1, "std": 2, "collision_rate": 3}))
+run = evaluate.RunData(episodes, config.to_dict(), evaluate.test_units(test_episodes))
+measured = {**analysis.test_measurements(run), **analysis.training_measurements(run)}
+Markdown(analysis.table3_sentence(measured))
 
 # %% [markdown]
 # Aggregated over seeds, beside the paper's numbers (which come from one agent of each kind
-# and 100-episode tests; at another `eval_episodes` the counts scale with it):
+# and 100-episode tests; at another `eval_episodes` the counts scale with it), and the
+# difference DDQN − DQN in cans per 100 test episodes, as a two-level bootstrap:
 
 # %%
 summary = analysis.table3_summary(per_seed)
 save_table(summary, out, "table3")
-gain = analysis.ddqn_gain(per_seed)
-save_table(pd.DataFrame([gain]), out, "ddqn_minus_dqn")
-print(
-    f"DDQN - DQN mean goals: {gain['diff']:+.1f} [{gain['diff_low']:+.1f}, "
-    f"{gain['diff_high']:+.1f}], relative to DQN {100 * gain['relative']:+.1f} % "
-    f"[{100 * gain['relative_low']:+.1f}, {100 * gain['relative_high']:+.1f}] over "
-    f"{gain['seeds']} seed(s). The paper: +8 goals; its '+5.06 %' is 8 / 158, relative to "
-    "DDQN (relative to DQN it is +5.33 %)."
-)
-summary
+display(summary.round({"ours (IQM over seeds)": 2}))
+gain = analysis.estimates_table(measured, ["goals_diff_ddqn_minus_dqn", "goals_gain_ddqn_over_dqn"])
+save_table(gain, out, "ddqn_minus_dqn")
+display(gain.round({"value": 4, "ci_low": 4, "ci_high": 4}))
+diff = measured["goals_diff_ddqn_minus_dqn"].estimate
+Markdown(
+    "No test episodes at this budget." if diff is None else
+    f"DDQN − DQN: {diff.value:+.1f} cans per 100 test episodes, 95 % CI [{diff.low:+.1f}, "
+    f"{diff.high:+.1f}] ({diff.n}); the paper: "
+    f"{analysis.PAPER_TABLE3['ddqn'][0] - analysis.PAPER_TABLE3['dqn'][0]:+.0f}."
+)  # fmt: skip
 
 # %% [markdown]
 # ## 4. Fig. 10 analogue: one search, from exploring to arrival
@@ -200,9 +223,10 @@ summary
 first_ddqn = next(s for s in specs if s.variant == "ddqn")
 trace = evaluate.search_trace(first_ddqn.run_dir / MODEL_FILE, "ddqn", seed=77)
 save_table(trace, out, "fig10_search_trace")
-layout = search.search_layout()
-fig = figures.plot_search(trace, layout, search.CONTROL_DT, agent="ddqn")
+fig = figures.plot_search(trace, search.search_layout(), search.CONTROL_DT, agent="ddqn")
 save_figure(fig, out, "fig10_search")
+plt.show()
+Markdown(figures.search_caption(trace, search.CONTROL_DT, agent="ddqn"))
 
 # %% [markdown]
 # ## 5. The two detectors: does the geometric stand-in see what the camera sees?
@@ -212,13 +236,15 @@ save_figure(fig, out, "fig10_search")
 # back-projects their centroid with eqs. 14–16; the geometric one uses the scene's geometry.
 
 # %%
-views = analysis.detector_agreement(config.detector_views, seed=3)
+views = evaluate.detector_agreement(config.detector_views, seed=3)
 save_table(views, out, "detector_views")
-agreement = analysis.agreement_summary(views)
+agreement = evaluate.agreement_summary(views)
 save_table(agreement, out, "detector_agreement")
 fig = figures.plot_agreement(views)
 save_figure(fig, out, "detector_agreement")
-agreement
+plt.show()
+display(agreement.round({"value": 4}))
+Markdown(figures.agreement_caption(agreement))
 
 # %% [markdown]
 # ## 6. Figs. 14/17 analogues: the discount-factor sweep
@@ -226,76 +252,84 @@ agreement
 # The sweep is a separate job — every point is this notebook run at one γ and one seed —
 # defined in `notebooks/dqn_object_search.sweeps.yaml` and run with
 # `roughnav sweep dqn_object_search --name gamma` (or `make sweep PAPER=dqn_object_search
-# NAME=gamma`). Here we read its merged table if it has been run at this profile.
+# NAME=gamma`). Here we read its merged table if it has been run at this profile. A sweep point
+# keeps one number per seed (no episodes), so the γ claims of section 7 rest on per-seed
+# values only.
 
 # %%
 merged = sweep_merge.load_merged("dqn_object_search", profile, "gamma", hint=True)
-gamma_table, best_gamma = None, {}
+gamma_seeds = None
 if merged is not None:
-    gamma_table = analysis.gamma_table(merged)
-    best_gamma = analysis.best_gamma(gamma_table)
     fig = figures.plot_gamma_sweep(merged)
     save_figure(fig, out, "fig14_17_gamma_sweep")
+    plt.show()
+    gamma_table = analysis.gamma_table(merged)
     save_table(gamma_table, out, "gamma_sweep")
-gamma_table
+    display(gamma_table.round({c: 1 for c in gamma_table.columns if "return" in c or "goals" in c}))
+    gamma_seeds = analysis.gamma_per_seed(merged)
+    save_table(gamma_seeds, out, "gamma_sweep_per_seed")
+    display(gamma_seeds.round({"late_reward": 1, "test_goals": 1}))  # γ itself unrounded
+    display(Markdown(analysis.gamma_sentence(gamma_seeds)))
+measured.update(analysis.gamma_measurements(merged))
 
 # %% [markdown]
 # ## 7. The paper against ours
+#
+# Every claim of `papers/dqn_object_search.yaml`, judged by the rule it carried before the run
+# (`roughnav.verdicts`): the metric, the comparison and an absolute tolerance with its reason.
+# Where the paper profile's saved run exists (`results/dqn_object_search/paper`), its
+# measurements get their own rows: the paper's own training budget.
 
 # %%
-source = "papers/dqn_object_search.yaml"
-reported = facts["reported"]
-scale = config.eval_episodes / 100  # the paper's counts are per 100 episodes
-rows = []
-for agent in AGENTS:
-    part = per_seed[per_seed["variant"] == agent]
-    rows.append((f"{agent.upper()} mean goals per {config.eval_episodes}-episode test",
-                 reported[f"goals_{agent}_mean"]["value"] * scale,
-                 interval_estimate(part["mean"].to_numpy())))  # fmt: skip
-numbers = paper_vs_ours(rows, tolerance=0.15, source=source)  # paper x eval_episodes / 100
-collision = {
-    agent: interval_estimate(per_seed.loc[per_seed["variant"] == agent, "collision_rate"])
-    for agent in AGENTS
-}
-claim_rows = [
-    (
-        "DDQN reaches more targets than DQN (Table 3)",
-        "+8 goals per test (158 vs 150)",
-        f"{gain['diff']:+.1f} [{gain['diff_low']:+.1f}, {gain['diff_high']:+.1f}] goals",
-        gain["seeds"] >= 2 and gain["diff_low"] > 0,
-    ),
-    (
-        "collision-free navigation (Sec. 4); our bar: CI of the collision rate per episode "
-        "below 0.05 for both agents",
-        "no collisions reported",
-        ", ".join(f"{a.upper()} {collision[a]}" for a in AGENTS),
-        all(c.high < 0.05 for c in collision.values()),
-    ),
-]
-if best_gamma:
-    claim_rows.append(
-        (
-            "gamma = 0.99 gives the highest average reward for both agents (Figs. 14, 17); "
-            "ours must be clearly best (CIs apart)",
-            "0.99 best of those tried",
-            ", ".join(
-                f"{a.upper()}: best {g}" + ("" if clear else " (CIs overlap)")
-                for a, (g, clear) in best_gamma.items()
-            ),
-            all(g == 0.99 and clear for g, clear in best_gamma.values()),
-        )
-    )
-claims = claims_table(claim_rows, source=source)
-verdicts = pd.concat([numbers, claims], ignore_index=True)
-save_table(verdicts, out, "reported_vs_ours")
+claims = verdicts.claims(facts)
+runs = [("", measured, deviations)]
+evidence = {"": analysis.Evidence(analysis.claims_per_seed(run), config.to_dict(), gamma_seeds)}
+saved = RESULTS_DIR / "dqn_object_search" / "paper"
+paper_run = None if profile == "paper" else evaluate.load_saved_run(saved)
+if paper_run is not None:
+    params = paper_run.parameters
+    label = (f"the paper's training budget of {params['total_steps']:,} steps × "
+             f"{len(params['seeds'])} seeds, from the paper profile")  # fmt: skip
+    runs.append((label, {**analysis.test_measurements(paper_run),
+                         **analysis.training_measurements(paper_run)},
+                 analysis.profile_deviations(params)))  # fmt: skip
+    evidence[label] = analysis.Evidence(analysis.claims_per_seed(paper_run), params)
+rows = analysis.judge_claims(claims, runs)
+table = verdicts.verdict_table(rows)
+verdicts.save(table, out, "reported_vs_ours")
+verdicts.show(table)
+counts = table["verdict"].value_counts()
+Markdown(
+    f"{len(claims)} claims, {len(table)} rows: "
+    + ", ".join(f"{n} {v}" for v, n in counts.items())
+    + ("" if paper_run is None else f"; {len(table) - len(claims)} rows for {label}")
+    + "."
+)
+
+# %% [markdown]
+# The per-seed values every estimate above is made of (goals and collisions per test episode,
+# the reward and |TD error| of the training episodes in the spans the rules name):
+
+# %%
+for name, ev in evidence.items():
+    if name:
+        display(Markdown(f"*{name}:*"))
+    save_table(ev.per_seed, out, "claims_per_seed" if not name else "claims_per_seed_paper_budget")
+    numbers = [c for c in ev.per_seed.columns if c not in ("agent", "seed")]
+    display(ev.per_seed.round({c: 1 if "reward" in c or "goals" in c else 3 for c in numbers}))
 dqn_goals = interval_estimate(per_seed.loc[per_seed["variant"] == "dqn", "mean"].to_numpy())
 ddqn_goals = interval_estimate(per_seed.loc[per_seed["variant"] == "ddqn", "mean"].to_numpy())
-write_metrics(
+collision = {
+    a: interval_estimate(per_seed.loc[per_seed["variant"] == a, "collision_rate"].to_numpy())
+    for a in AGENTS
+}
+goal_means = per_seed.groupby("variant")["mean"].mean()
+_ = write_metrics(
     out,
     {
         "goals_dqn": dqn_goals.value,
         "goals_ddqn": ddqn_goals.value,
-        "ddqn_minus_dqn": gain["diff"],
+        "ddqn_minus_dqn": goal_means["ddqn"] - goal_means["dqn"],
         "collision_rate_dqn": collision["dqn"].value,
         "collision_rate_ddqn": collision["ddqn"].value,
     },
@@ -303,7 +337,9 @@ write_metrics(
     ci=(ddqn_goals.low, ddqn_goals.high),
     sweep_metrics=analysis.sweep_rows(per_seed, binned),
 )
-verdicts
+
+# %%
+Markdown(verdicts.found_section(analysis.found_paragraphs(rows, evidence), table))
 
 # %% [markdown]
 # ## Exercises

@@ -37,11 +37,11 @@ out_dir = "../results/td3_skid_steer/quick"  # where figures, tables, agents and
 from pathlib import Path
 
 import pandas as pd
-from IPython.display import display
+from IPython.display import Markdown, display
 
-from roughnav import registry, sweep_merge
+from roughnav import registry, sweep_merge, verdicts
 from roughnav.envs import skid_steer as ss
-from roughnav.evaluation import Estimate, claims_table, interval_estimate, paper_vs_ours
+from roughnav.evaluation import Estimate, interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
 from roughnav.papers.td3_skid_steer import analysis, evaluate, figures, train
 from roughnav.papers.td3_skid_steer.config import WORLDS, variant_name
@@ -49,10 +49,14 @@ from roughnav.plotting import save_figure, use_style
 from roughnav.results import save_table, write_metrics
 
 use_style()
+# every table in full: no truncated text, no hidden rows or columns
+pd.set_option("display.max_colwidth", None, "display.max_rows", None,
+              "display.max_columns", None, "display.width", None)  # fmt: skip
 out = Path(out_dir)
 paper = registry.get("td3_skid_steer")
 facts = paper.facts()
 config = registry.resolve("td3_skid_steer", profile, seeds, overrides)
+paper_config = registry.resolve("td3_skid_steer", "paper")  # the paper's budgets, to compare
 paper.setup_table()
 
 # %% [markdown]
@@ -71,32 +75,24 @@ config.table()
 # 100 the optimal policy is *not* to arrive:
 
 # %%
-linger = pd.DataFrame(
-    [
-        {
-            "gamma": g,
-            "horizon 1/(1-gamma) (steps)": 1 / (1 - g),
-            "value of standing at 0.55 m": ss.lingering_value(g, 0.55),
-            "value of standing at 1.0 m": ss.lingering_value(g, 1.0),
-            "arriving": 100.0,
-        }
-        for g in (0.9, 0.95, 0.97, 0.99, 0.99999)
-    ]
-)
-save_table(linger, out, "eq11_lingering_value")
+linger = analysis.eq11_table()
+save_table(linger, out, "eq11_lingering_value", floatfmt=".6g")
+display(analysis.eq11_display(linger))
+stand = linger.set_index("gamma")["value of standing at 0.55 m"]
 print(
-    f"break-even gamma at the goal radius ({ss.GOAL_RADIUS} m): "
-    f"{ss.break_even_gamma():.4f}; we train with gamma = {config.gamma}, where standing at "
-    f"0.55 m is worth {ss.lingering_value(config.gamma, 0.55):.1f} against 100 for arriving"
+    f"Standing 0.55 m from the goal out-earns arriving (100) for gamma in "
+    f"{', '.join(f'{g:g}' for g in stand.index[stand > 100])}; at Cimurs' "
+    f"{analysis.CIMURS_GAMMA:g} it is worth {stand[analysis.CIMURS_GAMMA]:,.0f}, "
+    f"{stand[analysis.CIMURS_GAMMA] / 100:,.0f} times arriving. The break-even gamma at the "
+    f"goal radius ({ss.GOAL_RADIUS} m) is {ss.break_even_gamma():.4f}; we train with gamma = "
+    f"{config.gamma:g}, where standing at 0.55 m is worth "
+    f"{ss.lingering_value(config.gamma, 0.55):.1f} against 100 for arriving."
 )
-linger.round(1)
 
 # %% [markdown]
-# With Cimurs' γ = 0.99999 standing just outside the goal radius is worth thousands of times
-# more than arriving, and even γ = 0.99 prefers it: eq. 11 as printed rewards exactly the
-# "pause near the goal" the paper reports as emergent. We train with γ = 0.97, the
-# break-even at the goal radius (printed above): arriving still pays, but only just, so
-# pauses near the goal are to be expected —
+# Above the break-even γ (printed above) eq. 11 as printed rewards exactly the "pause near the
+# goal" the paper reports as emergent. We train with γ = 0.97, the break-even at the goal
+# radius: arriving still pays, but only just, so pauses near the goal are to be expected —
 # section 8 measures them. A lower γ would make arriving clearly better but shortens the
 # horizon, 1/(1 − γ) steps: at 0.95, 20 steps or 2 m at full speed, too short to see past
 # an obstacle standing between the robot and its goal.
@@ -130,7 +126,15 @@ linger.round(1)
 #    `paper` trains in A, B and C with 800-600 networks on 5 seeds, with Cimurs' ratio,
 #    batch and one-step targets, at 120 Hz.
 # 7. **Seeds.** The paper reports one run per world; we train several seeds and aggregate
-#    with IQM and 95 % stratified-bootstrap CIs.
+#    with IQM and 95 % stratified-bootstrap CIs; the verdicts of section 10 use a two-level
+#    bootstrap over seeds and test episodes.
+#
+# The deviations every measurement of this profile carries, computed from its config against
+# the paper profile's (each verdict of section 10 names them):
+
+# %%
+used = analysis.deviations(config, paper_config)
+print("\n".join(f"{k}. {d}" for k, d in enumerate(used, 1)))
 
 # %% [markdown]
 # ## 2. The three environments
@@ -149,7 +153,10 @@ info = pd.DataFrame(
     ]
 )
 save_table(info, out, "environments")
-info
+display(info)
+free = info.set_index("world")["floor the robot's centre may use"]
+print(f"The robot's centre may use {', '.join(f'{free[w]:.0%} of {w}' for w in free.index)}: "
+      f"{free.idxmax()} is the sparsest, {free.idxmin()} the most cluttered.")  # fmt: skip
 
 # %% [markdown]
 # ## 3. How much does the simulated Husky slip? χ and e from its own logs
@@ -178,7 +185,11 @@ icr_summary = pd.DataFrame(
 )
 save_table(icr_summary, out, "icr_fit")
 display(icr_summary)
-icr_table.round(3)
+display(icr_table.round(3))
+chi_range = (float(icr_table["chi"].min()), float(icr_table["chi"].max()))
+print(f"Fitted over all commands chi = {icr_model.chi:.3f} (1 for a differential drive) and "
+      f"e = {icr_model.e:.3f}; per turning command chi runs from {chi_range[0]:.3f} to "
+      f"{chi_range[1]:.3f}.")  # fmt: skip
 
 # %% [markdown]
 # Read: the treads would turn the robot about 1/χ times faster than it turns if they rolled
@@ -225,7 +236,10 @@ cost = pd.DataFrame(
     ]
 )
 save_table(cost, out, "training_cost")
-cost
+display(cost)
+print(f"{len(cost)} runs of {config.total_steps:,} steps, {cost['wall_s'].sum() / 60:.1f} min "
+      f"of training in all (as recorded when each was trained), "
+      f"{cost['steps_per_s'].median():.0f} steps/s median.")  # fmt: skip
 
 # %% [markdown]
 # ### Figs. 6–8 analogues: average Q, maximum Q and critic loss
@@ -242,23 +256,39 @@ husky_variants = [variant_name(w, "husky") for w in config.train_worlds]
 transfer_variant = "husky_B" if "B" in config.train_worlds else husky_variants[0]
 fig = figures.plot_q_stats(binned_q, husky_variants)
 save_figure(fig, out, "fig6_7_8_q_stats")
+last_bin = binned_q[binned_q["timestep"] == binned_q["timestep"].max()]
+end_q = last_bin.groupby("variant")[["q_avg", "loss"]].mean()
+print("In the last step bin (mean over seeds): " + "; ".join(
+    f"{v} average Q {end_q.loc[v, 'q_avg']:.1f}, critic loss {end_q.loc[v, 'loss']:.1f}"
+    for v in husky_variants if v in end_q.index) + ".")  # fmt: skip
 
 # %% [markdown]
 # ## 5. Table I analogue
 #
 # "Converged" by a stated rule (`analysis.converged`): between the fourth and the last fifth
-# of training the average Q moves by at most 10 % and the critic loss does not rise by more
-# than 10 %. Q values depend on γ and the reward scale, so ours (γ = 0.97) are not on the paper's
-# scale (Cimurs' γ); the verdict column is what compares. Where `n_steps` > 1 (quick) the
-# targets behind Qavg, Qmax and the loss are n-step returns: the same values in expectation,
-# but each sums n sampled rewards, and those of exploratory actions are not corrected for.
+# of training the average Q moves by at most 10 % (`q_change`, the number the convergence
+# claims are judged on in section 10) and the critic loss does not rise by more than 10 %.
+# Q values depend on γ and the reward scale, so ours (γ = 0.97) are not on the paper's scale
+# (Cimurs' γ): the Table I numbers are shown, not judged (their claim is *not tested*, with the
+# reason, in section 10). Where `n_steps` > 1 (quick) the targets behind Qavg, Qmax and the
+# loss are n-step returns: the same values in expectation, but each sums n sampled rewards, and
+# those of exploratory actions are not corrected for.
 
 # %%
 t1_runs = analysis.table1(q_stats, records)
 save_table(t1_runs, out, "table1_per_run")
 t1 = analysis.table1_summary(t1_runs, facts["reported"])
 save_table(t1, out, "table1")
-t1
+display(t1)
+display(t1_runs)  # per seed
+bar = analysis.CONVERGENCE_TOLERANCE
+for r in t1.to_dict("records"):
+    runs = t1_runs[t1_runs["world"] == r["world"]]
+    print(f"{r['world']}: Q max {r['q_max']:.1f}, Q avg {r['q_avg']:.1f}, loss {r['loss']:.1f} "
+          f"(IQM of {r['seeds']} seed(s)) against the paper's {r['paper_q_max']}, "
+          f"{r['paper_q_avg']}, {r['paper_loss']}; q_change per seed "
+          f"{', '.join(f'{q:.3f}' for q in runs['q_change'])}, within the "
+          f"{bar:.0%} bar in {(runs['q_change'] <= bar).sum()} of {len(runs)}.")  # fmt: skip
 
 # %% [markdown]
 # ## 6. Skid-steer against an ideal differential drive
@@ -273,6 +303,9 @@ curves = analysis.training_curves(episodes, config.total_steps)
 save_table(curves, out, "training_curves")
 fig = figures.plot_robot_comparison(curves, binned_q)
 save_figure(fig, out, "husky_vs_diffdrive_training")
+end = curves[curves["timestep"] == curves["timestep"].max()].groupby("variant")["success"].mean()
+print("Success of the training episodes in the last step bin (mean over seeds): "
+      + ", ".join(f"{v} {s:.0%}" for v, s in end.items()) + ".")  # fmt: skip
 
 # %% [markdown]
 # ## 7. Testing: the model trained in B, in A, B and C
@@ -282,11 +315,21 @@ save_figure(fig, out, "husky_vs_diffdrive_training")
 # curriculum. A time-out is 500 steps.
 
 # %%
-per_seed = evaluate.evaluate_runs(config, specs)
+test_episodes = evaluate.episode_outcomes(evaluate.evaluate_episodes(config, specs))
+save_table(test_episodes, out, "test_episodes")
+per_seed = evaluate.per_seed_metrics(test_episodes)
 save_table(per_seed, out, "test_per_seed")
 test = analysis.aggregate(per_seed)
 save_table(test, out, "test")
-test
+display(test)
+inputs = evaluate.claim_inputs_per_seed(test_episodes)
+save_table(inputs, out, "test_rates_per_seed")
+display(inputs)  # per seed: what the verdicts of section 10 resample, episode by episode
+rates = inputs[inputs["variant"] == transfer_variant].groupby("world")[["success", "collision"]]
+rates = rates.mean()
+print(f"The model trained in {transfer_variant[-1]} (mean over seeds): " + "; ".join(
+    f"in {w} {r['success']:.0%} success, {r['collision']:.0%} collisions"
+    for w, r in rates.iterrows()) + ".")  # fmt: skip
 
 # %% [markdown]
 # ### Figs. 9–11 analogues: test trajectories of the model trained in B
@@ -299,6 +342,9 @@ traj = evaluate.sample_trajectories(
 )
 fig = figures.plot_trajectories(traj)
 save_figure(fig, out, "fig9_10_11_trajectories")
+print(f"{len(traj['A'])} sample episodes per world: " + "; ".join(
+    f"{w} " + ", ".join(f"{n} {o}" for o, n in t["outcome"].value_counts().sort_index().items())
+    for w, t in traj.items()) + ".")  # fmt: skip
 
 # %% [markdown]
 # ## 8. Pausing near the goal
@@ -315,7 +361,18 @@ save_table(near, out, "pause_near_goal")
 episodes_b = pd.concat([t.assign(world=w) for w, t in traj.items()], ignore_index=True)
 fig = figures.plot_near_goal(episodes_b)
 save_figure(fig, out, "pause_near_goal")
-near
+display(near)
+home = transfer_variant[-1]  # the world the tested model was trained in
+ok = test_episodes[
+    (test_episodes["variant"] == transfer_variant)
+    & (test_episodes["world"] == home)
+    & (test_episodes["outcome"] == "success")
+]
+print(f"Of {len(ok)} successful test episodes of {transfer_variant} in {home}, "
+      f"{ok['paused'].sum():.0f} spend more than {evaluate.PAUSE_EXCESS_S:g} s beyond a "
+      f"straight drive within 1 m of the goal; the median excess is "
+      f"{ok['near_goal_excess_s'].median():.2f} s." if len(ok) else
+      f"{transfer_variant} reached no goal in its test episodes in {home}.")  # fmt: skip
 
 # %% [markdown]
 # ## 9. The environment sweep
@@ -333,94 +390,60 @@ if merged is not None:
     fig = figures.plot_env_sweep(merged)
     save_figure(fig, out, "fig6_7_8_env_sweep")
     save_table(env_sweep, out, "env_sweep_table1")
-env_sweep
+    display(env_sweep)
+    print("Per training world, the converged share of seeds and the test success in its own "
+          "world: " + "; ".join(f"{r['world']} {r['converged']:.0%}, {r['test_success']:.0%}"
+                                for r in env_sweep.to_dict("records")) + ".")  # fmt: skip
 
 # %% [markdown]
 # ## 10. The paper against ours
+#
+# Every claim of `papers/td3_skid_steer.yaml` judged by the rule it carried before the run
+# (`roughnav.verdicts`): the metric, the comparison and an absolute tolerance with its reason.
+# Test rates carry both sources of variance: a two-level bootstrap over seeds, then test
+# episodes within each seed; a convergence metric has one value per training run, and its CI
+# is over seeds only (the method column says which). The per-seed values are above (sections
+# 5 and 7) and, for the convergence rule, here:
 
 # %%
-source = "papers/td3_skid_steer.yaml"
+q_seeds = analysis.q_changes(t1_runs, merged)
+save_table(q_seeds, out, "q_change_per_seed")
+display(q_seeds)
+claims = verdicts.claims(facts)
+measured = analysis.claim_estimates(test_episodes, q_seeds, transfer_variant, config.train_worlds)
+rows = analysis.judge_claims(claims, measured, used)
+paper_rows = []  # the paper profile's budgets, where measured: rows of their own
+paper_sweep = sweep_merge.load_merged("td3_skid_steer", "paper", "envs_paper")
+if paper_sweep is not None:
+    paper_rows = analysis.judge_claims(
+        claims,
+        analysis.sweep_estimates(paper_sweep),
+        analysis.deviations(paper_config, paper_config),
+        label="the paper profile's budgets, envs_paper sweep",
+        measured_only=True,
+    )
+table = verdicts.verdict_table(rows + paper_rows)
+verdicts.save(table, out, "reported_vs_ours")
+verdicts.show(table)
+tally = table["verdict"].value_counts()
+print(f"{len(table)} rows: " + ", ".join(f"{n} {v}" for v, n in tally.items()) + "."
+      + ("" if paper_sweep is not None else " The paper profile's budgets have not been measured "
+         "(no envs_paper sweep), so no row is the paper's own training."))  # fmt: skip
 
 
-def estimate(variant: str, world: str, metric: str):
+# %%
+def iqm(variant: str, world: str, metric: str) -> Estimate:
+    """The IQM over seeds of a per-seed test metric, as metrics.json has always recorded it."""
     part = per_seed[(per_seed["variant"] == variant) & (per_seed["world"] == world)]
-    return interval_estimate(part[metric].to_numpy())
+    values = part[metric].dropna().to_numpy()
+    nan = float("nan")
+    return interval_estimate(values) if len(values) else Estimate(nan, nan, nan, 0)
 
 
-# Table I per run, for every environment trained in here or, failing that, in the sweep
-t1_all = t1_runs
-if merged is not None:
-    from_sweep = analysis.sweep_table1_runs(merged)
-    t1_all = pd.concat([t1_runs, from_sweep[~from_sweep["world"].isin(t1_runs["world"])]])
-conv = t1_all.groupby("world")["converged"].mean().to_dict()
-claim_rows = []
-for world, share in sorted(conv.items()):
-    expected = facts["reported"]["table1"][world]["converged"]
-    claim_rows.append(
-        (
-            f"environment {world}: training {'converges' if expected else 'does not converge'}"
-            " (Table I); ours: the majority verdict of our rule over seeds"
-            + ("" if world in set(t1_runs["world"]) else " (from the envs sweep)"),
-            "converged" if expected else "not converged",
-            f"converged in {share:.0%} of seeds",
-            (share > 0.5) == expected,
-        )
-    )
-transfer = {w: (estimate(transfer_variant, w, "success"),
-                estimate(transfer_variant, w, "collision")) for w in WORLDS}  # fmt: skip
-if transfer_variant == "husky_B":
-    claim_rows.append(
-        (
-            "the model trained in B reaches the goal without collision in A, B and C "
-            "(Figs. 9-11); our bar: success IQM >= 0.9 and the collision CI's upper end < 0.1 "
-            "in each",
-            "reached, no collisions",
-            "; ".join(f"{w}: success {s}, collision {c}" for w, (s, c) in transfer.items()),
-            all(s.value >= 0.9 and c.high < 0.1 for s, c in transfer.values()),
-        )
-    )
-if "diffdrive_B" in set(per_seed["variant"]):
-    husky_b, diff_b = transfer["B"][0], estimate("diffdrive_B", "B", "success")
-    claim_rows.append(
-        (
-            "skid-steer slip makes TD3's task harder than a differential drive's (Sec. III-A, "
-            "argued); ours: test success in B, CIs apart",
-            "argued, not measured",
-            f"Husky {husky_b}, ideal diff drive {diff_b}",
-            diff_b.n_runs >= 2 and diff_b.low > husky_b.high,
-        )
-    )
-home = transfer_variant[-1]  # the world the tested model was trained in
-home_rows = (per_seed["variant"] == transfer_variant) & (per_seed["world"] == home)
-excess_values = per_seed.loc[home_rows, "near_goal_excess_s"].dropna().to_numpy()
-nan = float("nan")
-excess = interval_estimate(excess_values) if len(excess_values) else Estimate(nan, nan, nan, 0)
-claim_rows.append(
-    (
-        "the robot pauses near the goal before reaching it (Sec. V-A); ours: the CI of the "
-        "time within 1 m beyond a straight drive's 0.5 s lies above 1 s",
-        "observed in some cases",
-        f"{excess} s excess",
-        excess.low > 1.0,
-    )
-)
-numbers = paper_vs_ours(
-    [
-        (f"{world}: {name} at the end of training (Table I)",
-         facts["reported"]["table1"][world][key],
-         interval_estimate(t1_all.loc[t1_all["world"] == world, key].to_numpy()))
-        for world in sorted(set(t1_all["world"]))
-        for key, name in (("q_max", "Q max"), ("q_avg", "Q avg"), ("loss", "critic loss"))
-    ],
-    tolerance=0.15,
-    source=source,
-)  # fmt: skip
-verdicts = pd.concat([numbers, claims_table(claim_rows, source=source)], ignore_index=True)
-save_table(verdicts, out, "reported_vs_ours")
+transfer = {w: (iqm(transfer_variant, w, "success"), iqm(transfer_variant, w, "collision"))
+            for w in WORLDS}  # fmt: skip
 success_b = transfer["B"][0]  # the tested model's success in B, the headline
-extra_metrics = (
-    {"success_diffdrive_B": diff_b.value} if "diffdrive_B" in set(per_seed["variant"]) else {}
-)
+trained = set(per_seed["variant"])
 write_metrics(
     out,
     {
@@ -428,14 +451,20 @@ write_metrics(
         **{f"collision_{w}": transfer[w][1].value for w in WORLDS},
         "chi": icr_model.chi,
         "e": icr_model.e,
-        "near_goal_excess_s": excess.value,
-        **extra_metrics,
+        "near_goal_excess_s": iqm(transfer_variant, home, "near_goal_excess_s").value,
+        **({"success_diffdrive_B": iqm("diffdrive_B", "B", "success").value}
+           if "diffdrive_B" in trained else {}),
     },
     headline="success_B",
     ci=(success_b.low, success_b.high),
     sweep_metrics=analysis.sweep_rows(per_seed, t1_runs, binned_q),
+)  # fmt: skip
+causes = analysis.likely_causes(test_episodes, config, paper_config, chi_range)
+paper_causes = analysis.likely_causes(test_episodes.iloc[:0], paper_config, paper_config, chi_range)
+found = analysis.found_paragraphs(rows, causes) + analysis.found_paragraphs(
+    paper_rows, paper_causes
 )
-verdicts
+Markdown(verdicts.found_section(found, table))
 
 # %% [markdown]
 # ## Exercises

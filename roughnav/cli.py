@@ -1,7 +1,9 @@
 """The ``roughnav`` command: list, reproduce, sweep, and check the book's notebooks.
 
 Bad parameters are reported in one line naming the parameter and the allowed values, with exit
-code 2, before any work starts and before anything is written.
+code 2, before any work starts and before anything is written. A fault of the environment (a
+results folder that cannot be written, a full disk, a folder another run is writing) is one
+line too, with exit code 1.
 
 Each command imports the modules it runs inside its own function: they bring torch, pandas,
 matplotlib, papermill or pybullet, and only the command that needs them should pay for
@@ -11,6 +13,7 @@ loading them, so that ``roughnav --help`` and bad input answer in well under a s
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import sys
@@ -42,11 +45,26 @@ def _seeds(text: str) -> list[int]:
     return seeds
 
 
-def _override(text: str) -> tuple[str, Any]:
+def _override(text: str) -> tuple[str, str]:
     if "=" not in text:
         raise argparse.ArgumentTypeError(f"-p: expected name=value, got {text!r}")
     name, value = text.split("=", 1)
-    return name.strip(), yaml.safe_load(value)
+    return name.strip(), value
+
+
+def parse_overrides(items: Sequence[tuple[str, str]]) -> dict[str, Any]:
+    """``-p NAME=VALUE`` items as config overrides, each value read as YAML; a
+    :class:`ParameterError` naming the parameter where a value is not YAML."""
+    overrides = {}
+    for name, text in items:
+        try:
+            overrides[name] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            problem = getattr(exc, "problem", None) or "not valid YAML"
+            raise ParameterError(
+                name or "-p", f"{text!r} is not a value ({problem}); e.g. 0.95, true, [1, 2]"
+            ) from None
+    return overrides
 
 
 def _papers(text: str) -> list[str]:
@@ -59,7 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    sub.add_parser("list", help="the papers, their notebooks, profiles and results")
+    ls = sub.add_parser("list", help="the papers, their notebooks, profiles and results")
+    ls.add_argument("--results-dir", type=Path, default=None, help="default: results/")
 
     rep = sub.add_parser("reproduce", help="execute notebooks headlessly with papermill")
     rep.add_argument(
@@ -143,14 +162,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def cmd_list() -> int:
+def cmd_list(args: argparse.Namespace) -> int:
     from roughnav import runner  # heavy (papermill): see the module docstring
 
     rows = []
     for paper in registry.REGISTRY.values():
         states = []
         for profile in PROFILES:
-            job = runner.plan([paper.paper_id], profile)[0]
+            job = runner.plan(
+                [paper.paper_id], profile, results_dir=args.results_dir or RESULTS_DIR
+            )[0]
             states.append(f"{profile}: {runner.folder_status(job)}")
         rows.append(
             {
@@ -167,7 +188,7 @@ def cmd_list() -> int:
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from roughnav import runner  # heavy (papermill): see the module docstring
 
-    overrides = dict(args.param)
+    overrides = parse_overrides(args.param)
     kwargs = {"results_dir": args.results_dir} if args.results_dir else {}
     jobs = runner.plan(args.papers, args.profile, args.seeds, overrides, **kwargs)
     outcomes = runner.reproduce(
@@ -188,7 +209,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         paper = registry.get(args.paper)
         entry = sweep.file_sweeps(args.file or sweep.sweep_file(args.paper)).get(args.name, {})
         profile = args.profile or entry.get("profile", "quick")
-        _report_merge(*_merge(paper, profile, args.name, results_dir))
+        folder = sweep.sweep_folder(paper.paper_id, profile, args.name, results_dir)
+        # a sweep that never ran is refused by the merge, before a lock writes anything
+        with sweep.sweep_lock(folder) if folder.is_dir() else contextlib.nullcontext():
+            _report_merge(*_merge(paper, profile, args.name, results_dir))
         return 0
     definition, options = sweep.resolve(
         args.paper,
@@ -204,15 +228,22 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         address=args.address,
     )
     jobs = definition.jobs()
-    print(f"sweep {definition.name}: {len(jobs)} points -> {definition.folder}")
-    outcomes = sweep.run(
-        definition, jobs, options, force=args.force, progress=not args.no_progress, command=sys.argv
-    )
-    print()
-    print(tabulate(sweep.summary_rows(outcomes), headers="keys"))
-    for line in sweep.failure_lines(outcomes):
-        print(line)
-    _report_merge(*_merge(definition.paper, definition.profile, definition.name, results_dir))
+    sweep.check_name(definition, args.force)
+    with sweep.sweep_lock(definition.folder):  # the points and their merge, one writer
+        print(f"sweep {definition.name}: {len(jobs)} points -> {definition.folder}")
+        outcomes = sweep.run(
+            definition,
+            jobs,
+            options,
+            force=args.force,
+            progress=not args.no_progress,
+            command=sys.argv,
+        )
+        print()
+        print(tabulate(sweep.summary_rows(outcomes), headers="keys"))
+        for line in sweep.failure_lines(outcomes):
+            print(line)
+        _report_merge(*_merge(definition.paper, definition.profile, definition.name, results_dir))
     return 1 if any(o.status == "failed" for o in outcomes) else 0
 
 
@@ -283,12 +314,19 @@ def cmd_sync_notebooks() -> int:
     return 0
 
 
+def environment_fault(exc: OSError) -> str:
+    """One line on an operating-system error: what failed, on which file."""
+    if exc.strerror and exc.filename:
+        return f"{exc.strerror}: {exc.filename}"
+    return str(exc)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         if args.command == "list":
-            return cmd_list()
+            return cmd_list(args)
         if args.command == "reproduce":
             return cmd_reproduce(args)
         if args.command == "sweep":
@@ -304,5 +342,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ParameterError as exc:
         print(f"roughnav: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # the environment's fault, not the input's: one line, exit code 1
+        print(f"roughnav: error: {environment_fault(exc)}", file=sys.stderr)
+        return 1
     parser.error(f"unknown command {args.command!r}")
     return 2

@@ -4,12 +4,17 @@
 This wraps rliable (Agarwal et al., NeurIPS 2021, "Deep RL at the Edge of the Statistical
 Precipice"): scores are arranged as ``(n_runs, n_tasks)`` and resampled over runs within each
 task, and the confidence interval is the percentile interval of the bootstrap distribution.
+
+Where every seed has its episodes, :func:`two_level_bootstrap` (and
+:func:`two_level_difference` for A - B) carries both sources of variance: it resamples the
+seeds, then the episodes within each drawn seed. Every :class:`Estimate` says how it was made
+(``method``) and on what (``n``), for the tables of :mod:`roughnav.verdicts`.
 """
 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -18,6 +23,7 @@ import numpy as np
 import pandas as pd
 from rliable import library as rly
 from rliable import metrics
+from scipy.stats import trim_mean
 
 from roughnav import paths
 from roughnav.config import ParameterError
@@ -28,16 +34,28 @@ STATS = ("iqm", "ci_low", "ci_high", "n_seeds")
 """The columns :func:`aggregate` adds: the IQM over seeds, its CI's ends, and the seeds."""
 
 Metric = Literal["iqm", "mean", "median"]
+Statistic = Literal["mean", "iqm"]
+
+RLIABLE = "stratified bootstrap over seeds (rliable)"
+"""The start of the ``method`` of every estimate made by :func:`interval_estimate`."""
+TWO_LEVEL = "two-level bootstrap: seeds, then episodes within seed"
+"""The start of the ``method`` of every estimate made by :func:`two_level_bootstrap`."""
+_DRAW_CHUNK = 2_000_000
+"""Episode draws held in memory at once by the two-level bootstrap (16 MB of float64)."""
 
 
 @dataclass(frozen=True)
 class Estimate:
-    """A point estimate with its confidence interval."""
+    """A point estimate with its confidence interval, how it was made (``method``, e.g.
+    "two-level bootstrap: seeds, then episodes within seed (2000 resamples, percentile 95 %
+    CI)") and on what (``n``, e.g. "3 seeds × 100 episodes"). ``n_runs`` counts the seeds."""
 
     value: float
     low: float
     high: float
     n_runs: int
+    method: str = ""
+    n: str = ""
 
     def __str__(self) -> str:
         return f"{self.value:.3g} [{self.low:.3g}, {self.high:.3g}]"
@@ -72,8 +90,12 @@ def interval_estimate(
         return np.array([funcs[metric](x)])
 
     point = float(func(arr)[0])
-    if arr.shape[0] == 1:
-        return Estimate(point, point, point, 1)
+    runs = arr.shape[0]
+    n = _count(runs, "seed") + ("" if arr.shape[1] == 1 else f" × {_count(arr.shape[1], 'task')}")
+    if runs == 1:
+        return Estimate(
+            point, point, point, 1, f"one seed: no interval, the {metric} is the point", n
+        )
     # rliable's StratifiedBootstrap draws its resamples from numpy's *global* generator
     # (update_indices calls np.random.choice), whatever random_state it is given: seed that
     # generator for the call and put its state back, so the same scores and seed give the
@@ -93,7 +115,8 @@ def interval_estimate(
     finally:
         np.random.set_state(saved)  # noqa: NPY002
     low, high = intervals["s"][:, 0]
-    return Estimate(point, float(low), float(high), arr.shape[0])
+    method = f"{RLIABLE}: {_METRIC_NAMES[metric]} over seeds, {_resamples(reps, confidence)}"
+    return Estimate(point, float(low), float(high), runs, method, n)
 
 
 def difference_estimate(
@@ -119,14 +142,184 @@ def difference_estimate(
 
     point = float(stat(x, y))
     n = min(len(x), len(y))
+    counts = f"{_count(len(x), 'seed')} vs {_count(len(y), 'seed')}"
+    what = "(mean(a) - mean(b)) / mean(b)" if relative else "mean(a) - mean(b)"
     if n == 1:
-        return Estimate(point, point, point, 1)
+        return Estimate(point, point, point, 1, f"one seed in a group: no interval, {what}", counts)
     rng = np.random.default_rng(seed)
     xs = x[rng.integers(0, len(x), (reps, len(x)))]
     ys = y[rng.integers(0, len(y), (reps, len(y)))]
     tail = 50.0 * (1.0 - confidence)
     low, high = np.percentile(stat(xs, ys), [tail, 100.0 - tail])
-    return Estimate(point, float(low), float(high), n)
+    method = (
+        f"bootstrap over seeds, the two groups resampled independently: {what}, "
+        f"{_resamples(reps, confidence)}"
+    )
+    return Estimate(point, float(low), float(high), n, method, counts)
+
+
+def two_level_bootstrap(
+    per_seed: Sequence[np.ndarray | Sequence[float]],
+    statistic: Statistic = "mean",
+    reps: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> Estimate:
+    """The ``statistic`` ("mean" or "iqm") over seeds of the per-seed mean of episode values,
+    with a CI that carries both sources of variance: each of ``reps`` resamples draws the
+    seeds with replacement, then, within every drawn seed, its episodes with replacement; the
+    CI is the percentile interval of the statistic over resamples. The point estimate is the
+    statistic of the observed per-seed means.
+
+    ``per_seed`` holds one array of episode values per seed (lengths may differ). With one
+    seed only its episodes are resampled, and ``method`` says that the seed-to-seed variation
+    is not in the interval. Deterministic for a ``seed``; numpy's global generator is unused.
+
+    Raises:
+        ValueError: no seeds, a seed without episodes, a value that is NaN or infinite (drop
+            the episodes that have none first), or an unknown ``statistic``.
+    """
+    arrays = _episode_arrays(per_seed, "per_seed")
+    point = float(_statistic(statistic)(np.array([a.mean() for a in arrays])))
+    draws = _two_level_draws(arrays, statistic, reps, np.random.default_rng(seed))
+    low, high = _percentile_interval(draws, confidence)
+    method = _two_level_method(arrays, statistic, reps, confidence)
+    return Estimate(point, low, high, len(arrays), method, _episodes_n(arrays))
+
+
+def two_level_difference(
+    a: Sequence[np.ndarray | Sequence[float]],
+    b: Sequence[np.ndarray | Sequence[float]],
+    statistic: Statistic = "mean",
+    *,
+    relative: bool = False,
+    reps: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> Estimate:
+    """A - B of two independent groups of seeds (e.g. two agents, or one agent's seeds in two
+    worlds treated as independent), each group resampled as :func:`two_level_bootstrap` does;
+    with ``relative``, (A - B) / |B|. A and B are the ``statistic`` over each group's seeds of
+    the per-seed mean of episode values. ``n_runs`` is the smaller group's seed count.
+
+    Raises:
+        ValueError: as :func:`two_level_bootstrap`, for either group; with ``relative``, a B of 0.
+    """
+    xs, ys = _episode_arrays(a, "a"), _episode_arrays(b, "b")
+    stat = _statistic(statistic)
+    pa, pb = (float(stat(np.array([s.mean() for s in g]))) for g in (xs, ys))
+    if relative and pb == 0.0:
+        raise ValueError("b: its statistic is 0, so (A - B) / |B| is undefined")
+    rng = np.random.default_rng(seed)
+    da, db = _two_level_draws(xs, statistic, reps, rng), _two_level_draws(ys, statistic, reps, rng)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        diff = (da - db) / np.abs(db) if relative else da - db
+    point = (pa - pb) / abs(pb) if relative else pa - pb
+    low, high = _percentile_interval(diff, confidence)
+    what = "(A − B) / |B|" if relative else "A − B"
+    method = (
+        f"{TWO_LEVEL}, A and B resampled independently; {what} of the "
+        f"{_STAT_NAMES[statistic]} ({_resamples(reps, confidence)})"
+    )
+    n = f"{_episodes_n(xs)} vs {_episodes_n(ys)}"
+    return Estimate(point, low, high, min(len(xs), len(ys)), method, n)
+
+
+def seed_groups(episodes: pd.DataFrame, column: str, by: str = SEED) -> list[np.ndarray]:
+    """``episodes[column]`` split by ``by`` (one array per seed, in seed order, episodes
+    without a value dropped): the input of :func:`two_level_bootstrap`. A seed left without
+    episodes is left out."""
+    groups = (part[column].dropna().to_numpy(dtype=float) for _, part in episodes.groupby(by))
+    return [g for g in groups if g.size]
+
+
+_STATISTICS = {
+    "mean": lambda x, axis=None: np.mean(x, axis=axis),
+    "iqm": lambda x, axis=None: trim_mean(x, 0.25, axis=axis),
+}
+_STAT_NAMES = {"mean": "mean of per-seed means", "iqm": "IQM of per-seed means"}
+_METRIC_NAMES = {"iqm": "IQM", "mean": "mean", "median": "median"}
+
+
+def _statistic(name: str) -> Callable[..., np.ndarray]:
+    if name not in _STATISTICS:
+        raise ValueError(f"statistic: unknown {name!r}; allowed: {', '.join(_STATISTICS)}")
+    return _STATISTICS[name]
+
+
+def _count(k: int, what: str) -> str:
+    return f"{k} {what}{'' if k == 1 else 's'}"
+
+
+def _resamples(reps: int, confidence: float) -> str:
+    return f"{reps} resamples, percentile {100 * confidence:g} % CI"
+
+
+def _episode_arrays(groups: Sequence[np.ndarray | Sequence[float]], name: str) -> list[np.ndarray]:
+    """Each seed's episode values as a flat float array, checked."""
+    arrays = [np.asarray(g, dtype=float).ravel() for g in groups]
+    if not arrays:
+        raise ValueError(f"{name}: no seeds")
+    for i, values in enumerate(arrays):
+        if values.size == 0:
+            raise ValueError(f"{name}[{i}]: a seed without episodes")
+        if not np.isfinite(values).all():
+            raise ValueError(
+                f"{name}[{i}]: NaN or infinite values; drop the episodes that have none first"
+            )
+    return arrays
+
+
+def _two_level_draws(
+    arrays: list[np.ndarray], statistic: str, reps: int, rng: np.random.Generator
+) -> np.ndarray:
+    """``reps`` draws of the statistic: seeds with replacement (all drawn first, so that with
+    constant episodes this is the plain bootstrap over seeds), then episodes within each."""
+    k = len(arrays)
+    sizes = np.array([len(v) for v in arrays])
+    flat = np.concatenate(arrays)
+    offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    drawn = rng.integers(0, k, size=(reps, k))
+    width = int(sizes.max())
+    ragged = bool((sizes != width).any())
+    means = np.empty((reps, k))
+    step = max(1, _DRAW_CHUNK // (k * width))
+    for start in range(0, reps, step):
+        seeds = drawn[start : start + step]
+        n = sizes[seeds][..., None]
+        shape = (*seeds.shape, width)
+        if ragged:  # each drawn seed's own count: scale uniforms, mask the padding
+            picks = np.minimum((rng.random(shape) * n).astype(np.int64), n - 1)
+        else:  # one count for all: int32 draws are the fast path
+            picks = rng.integers(0, width, size=shape, dtype=np.int32)
+        values = flat[offsets[seeds][..., None] + picks]
+        if ragged:
+            values = np.where(np.arange(width) < n, values, 0.0)
+        means[start : start + step] = values.sum(axis=-1) / n[..., 0]
+    return _statistic(statistic)(means, axis=1)
+
+
+def _percentile_interval(draws: np.ndarray, confidence: float) -> tuple[float, float]:
+    tail = 50.0 * (1.0 - confidence)
+    low, high = np.percentile(draws, [tail, 100.0 - tail])
+    return float(low), float(high)
+
+
+def _episodes_n(arrays: list[np.ndarray]) -> str:
+    """E.g. "3 seeds × 100 episodes", or "2 seeds × 80–100 episodes" where they differ."""
+    lo, hi = min(len(v) for v in arrays), max(len(v) for v in arrays)
+    episodes = _count(hi, "episode") if lo == hi else f"{lo}–{hi} episodes"
+    return f"{_count(len(arrays), 'seed')} × {episodes}"
+
+
+def _two_level_method(arrays: list[np.ndarray], statistic: str, reps: int, conf: float) -> str:
+    what = "" if statistic == "mean" else f"{_STAT_NAMES[statistic]}; "
+    if len(arrays) == 1:
+        return (
+            f"{what}one seed: bootstrap over its episodes only, the seed-to-seed variation is "
+            f"not in the interval ({_resamples(reps, conf)})"
+        )
+    return f"{what}{TWO_LEVEL} ({_resamples(reps, conf)})"
 
 
 def aggregate(tidy: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:

@@ -24,14 +24,23 @@ Its results live in ``results/<paper_id>/<profile>/sweeps/<name>/``:
   stratified-bootstrap CI;
 - ``sweep.png|svg``: the paper's sweep figure (``Paper.sweep_plotter``) or the generic one.
 
+A sweep name keeps one grid: running it again with another grid is refused unless forced
+(:func:`check_name`). One sweep process at a time writes a sweep's folder (it holds the lock
+beside it, and its profile folder's lock shared: :func:`sweep_lock`).
+
 Points run side by side in a process pool (``local``) or as Ray tasks (``ray``, the optional
 ``cluster`` extra). Each point's environment caps its threads (``OMP_NUM_THREADS``,
 ``MKL_NUM_THREADS``, ``ROUGHNAV_TORCH_THREADS``) and its training processes
-(``ROUGHNAV_PROCESSES``), so that the points do not oversubscribe the CPUs.
+(``ROUGHNAV_PROCESSES``), so that the points do not oversubscribe the CPUs. A local pool's
+workers die with the sweep (Linux's parent-death signal), and the kernels they run with them.
+The local Ray instance of ``--backend ray`` listens on 127.0.0.1 only; a cluster given by
+``--address`` is the user's.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import dataclasses
 import importlib
 import importlib.util
@@ -40,6 +49,7 @@ import json
 import multiprocessing as mp
 import os
 import re
+import signal
 import sys
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -112,6 +122,11 @@ def check_grid(grid: Mapping[str, Any]) -> dict[str, tuple[Any, ...]]:
     taken as it is and anything else is a single value. Names are config fields or ``seed``;
     each needs at least one value and no value twice; seeds are non-negative integers.
     """
+    if not isinstance(grid, Mapping):
+        raise ParameterError(
+            "grid", f"expected a mapping of names to values such as {{gamma: [0.9, 0.99]}}, "
+            f"got {grid!r}"
+        )  # fmt: skip
     if not grid:
         raise ParameterError("grid", "a sweep needs at least one NAME=VALUES")
     checked = {}
@@ -209,13 +224,19 @@ def file_sweeps(path: Path) -> dict[str, dict[str, Any]]:
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as exc:
-        raise ParameterError("file", f"{path} is not valid YAML: {exc}") from None
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark else ""
+        problem = getattr(exc, "problem", None) or type(exc).__name__
+        raise ParameterError("file", f"{path} is not valid YAML{where}: {problem}") from None
     sweeps = data.get("sweeps") if isinstance(data, dict) else None
     if not isinstance(sweeps, dict):
         raise ParameterError("file", f"{path}: expected 'sweeps: {{NAME: {{grid: ...}}}}'")
     for name, entry in sweeps.items():
-        if not isinstance(entry, dict) or "grid" not in entry:
-            raise ParameterError("file", f"{path}: sweep {name!r} needs a 'grid' mapping")
+        if not isinstance(entry, dict) or not isinstance(entry.get("grid"), dict):
+            got = entry.get("grid") if isinstance(entry, dict) else entry
+            raise ParameterError(
+                "file", f"{path}: sweep {name!r} needs a 'grid' mapping NAME: VALUES, got {got!r}"
+            )
         unknown = sorted(set(entry) - set(FILE_KEYS))
         if unknown:
             allowed = ", ".join(FILE_KEYS)
@@ -303,7 +324,7 @@ def resolve(
     if not _SWEEP_NAME.fullmatch(name):
         raise ParameterError("name", f"{name!r}: use letters, digits and . _ + = , -")
     profile = profile or entry.get("profile", "quick")
-    if profile not in PROFILES:
+    if not isinstance(profile, str) or profile not in PROFILES:
         raise ParameterError(
             "profile", f"unknown profile {profile!r}; allowed: {', '.join(PROFILES)}"
         )
@@ -360,12 +381,35 @@ class Pool:
     cpus_per_point: int
 
 
+PR_SET_PDEATHSIG = 1
+LOOPBACK = "127.0.0.1"
+
+
+def _die_with_parent(parent: int) -> None:
+    """A pool worker's initializer: ask Linux to SIGTERM this worker when the sweep that
+    started it dies (a killed sweep must not leave its points running, nor idle workers under
+    PID 1), and end at once if it has died already. Its papermill kernel polls its parent
+    (ipykernel's parent poller) and ends with it; the kernel's trainers die with the kernel
+    (:func:`roughnav.experiment._die_with_parent`, not imported here: it brings torch)."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:
+        os._exit(1)
+
+
 @contextmanager
 def local_pool(options: Options, points: int) -> Iterator[Pool]:
-    """``points`` points in a pool of up to ``jobs`` spawned processes on this machine."""
+    """``points`` points in a pool of up to ``jobs`` spawned processes on this machine, each
+    of which dies with this process."""
     cpus = os.cpu_count() or 1
     slots = min(options.jobs or cpus, points)
-    executor = ProcessPoolExecutor(slots, mp_context=mp.get_context("spawn"))
+    executor = ProcessPoolExecutor(
+        slots,
+        mp_context=mp.get_context("spawn"),
+        initializer=_die_with_parent,
+        initargs=(os.getpid(),),
+    )
     try:
         yield Pool(
             lambda task: executor.submit(run_point, task),
@@ -376,20 +420,48 @@ def local_pool(options: Options, points: int) -> Iterator[Pool]:
         executor.shutdown(cancel_futures=True)
 
 
+def start_ray(options: Options, points: int) -> Any:
+    """Connect to the cluster at ``address``, or start a local Ray instance for ``jobs``
+    points at once whose every server listens on 127.0.0.1 only; returns the ``ray`` module.
+
+    Ray has no authentication: a local instance must not be reachable from the network. Ray
+    binds its servers to the node's address, and takes the loopback one as the node's where
+    multi-machine clusters are off (``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0``, read when ray is
+    imported); the address it got is checked, and a non-loopback one refused.
+    """
+    if options.address:
+        import ray  # the optional `cluster` extra, heavy to import: only for --backend ray
+
+        ray.init(address=options.address, log_to_driver=False)
+        return ray
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+    import ray  # as above
+
+    slots = min(options.jobs or os.cpu_count() or 1, points)
+    ray.init(
+        address="local",  # a new instance, never one found through RAY_ADDRESS
+        num_cpus=slots * (options.cpus_per_point or 1),
+        include_dashboard=False,
+        log_to_driver=False,
+        _node_ip_address=LOOPBACK,
+    )
+    address = ray.get_runtime_context().gcs_address
+    if address.rpartition(":")[0] != LOOPBACK:
+        ray.shutdown()
+        raise OSError(
+            f"the local Ray instance listens on {address}, not on {LOOPBACK}: refusing to run "
+            "(was ray imported before the sweep?); use --backend local"
+        )
+    return ray
+
+
 @contextmanager
 def ray_pool(options: Options, points: int) -> Iterator[Pool]:
     """``points`` points as Ray tasks reserving ``cpus_per_point`` CPUs and ``gpus_per_point``
-    GPUs each, on the cluster at ``address`` or on a local Ray instance with CPUs for
-    ``jobs`` points at once."""
-    import ray  # the optional `cluster` extra, heavy to import: only for --backend ray
-
+    GPUs each, on the cluster at ``address`` or on a local Ray instance (:func:`start_ray`)."""
     cpus = options.cpus_per_point or 1
     gpus = options.gpus_per_point
-    if options.address:
-        ray.init(address=options.address, log_to_driver=False)
-    else:
-        slots = min(options.jobs or os.cpu_count() or 1, points)
-        ray.init(num_cpus=slots * cpus, include_dashboard=False, log_to_driver=False)
+    ray = start_ray(options, points)
     try:
         resources = ray.cluster_resources()
         for name, kind, need in (("cpus_per_point", "CPU", cpus), ("gpus_per_point", "GPU", gpus)):
@@ -414,6 +486,50 @@ POOLS: Mapping[str, Callable[[Options, int], AbstractContextManager[Pool]]] = {
 """The backends: each runs a number of points with the given options."""
 
 
+def grid_json(grid: Mapping[str, Sequence[Any]]) -> dict[str, list[Any]]:
+    """A grid as ``sweep.json`` records it."""
+    return {k: list(v) for k, v in grid.items()}
+
+
+def check_name(sweep: Sweep, force: bool = False) -> None:
+    """A :class:`ParameterError` where the sweep's name has run with another grid: a name keeps
+    one grid, so that its folder, its merged table and its figures always describe one sweep.
+    With ``force`` the new grid replaces the old (the old points' folders stay, unread)."""
+    try:
+        old = json.loads((sweep.folder / MANIFEST).read_text()).get("grid")
+    except (OSError, ValueError, AttributeError):
+        return
+    new = grid_json(sweep.grid)
+    if force or _same_grid(old, new):
+        return
+    raise ParameterError(
+        "name",
+        f"sweep {sweep.name!r} has run with grid {json.dumps(old)}, not "
+        f"{json.dumps(new)}; give this one another --name, or --force to replace it",
+    )
+
+
+def _same_grid(old: Any, new: Mapping[str, list[Any]]) -> bool:
+    """Whether a recorded grid makes the same points as ``new`` (in any order of values)."""
+
+    def canonical(grid: Any) -> Any:
+        if not isinstance(grid, Mapping):
+            return grid
+        return {str(k): sorted(json.dumps(v, sort_keys=True) for v in vals)
+                for k, vals in grid.items()}  # fmt: skip
+
+    return canonical(old) == canonical(new)
+
+
+@contextmanager
+def sweep_lock(folder: Path) -> Iterator[None]:
+    """Hold a sweep folder's lock, and its profile folder's shared, while the block runs:
+    :class:`roughnav.runner.FolderBusy` where another sweep of that name runs, or a run of the
+    profile's notebook (which moves the sweeps across when it renames its folder)."""
+    with runner.folder_lock(folder.parent.parent, shared=True), runner.folder_lock(folder):
+        yield
+
+
 def write_manifest(sweep: Sweep, jobs: Sequence[runner.Job], command: list[str]) -> Path:
     """Write ``sweep.json``: the sweep's grid and points, which :func:`merge` reads."""
     sweep.folder.mkdir(parents=True, exist_ok=True)
@@ -422,10 +538,10 @@ def write_manifest(sweep: Sweep, jobs: Sequence[runner.Job], command: list[str])
         "paper_id": sweep.paper.paper_id,
         "profile": sweep.profile,
         "name": sweep.name,
-        "grid": {k: list(v) for k, v in sweep.grid.items()},
+        "grid": grid_json(sweep.grid),
         "parameters": parameter_order(list(sweep.grid)),
         "points": [{"name": j.out_dir.name, "parameters": j.sweep["parameters"]} for j in jobs],
-        "command": command,
+        "command": runner.portable_command(command),
     }
     write_json_atomic(path, manifest)
     return path
@@ -446,10 +562,27 @@ def run(
 
     A live line counts points done, running, failed and skipped, with an ETA. A failed point
     does not stop the others; its outcome names the cell that failed and keeps the notebook.
-    Returns one outcome per job, in order.
+    Returns one outcome per job, in order. Refused before anything is written where the name
+    has run with another grid (:func:`check_name`) or another process writes the sweep
+    (:func:`sweep_lock`).
     """
-    command = list(command or sys.argv)
-    say = echo or tqdm.write
+    check_name(sweep, force)
+    with sweep_lock(sweep.folder):
+        return _run(sweep, jobs, options, force, progress, list(command or sys.argv), executor,
+                    echo or tqdm.write)  # fmt: skip
+
+
+def _run(
+    sweep: Sweep,
+    jobs: Sequence[runner.Job],
+    options: Options,
+    force: bool,
+    progress: bool,
+    command: list[str],
+    executor: runner.Executor,
+    say: Callable[[str], None],
+) -> list[runner.Outcome]:
+    """:func:`run`, its checks passed and its lock held."""
     write_manifest(sweep, jobs, command)
     outcomes: dict[int, runner.Outcome] = {}
     todo: deque[int] = deque()

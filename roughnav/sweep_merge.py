@@ -1,7 +1,10 @@
 """A sweep's results: its folder, merging the points' metrics, aggregating and plotting them.
 
 A notebook reads a merged sweep with :func:`load_merged`; ``roughnav sweep`` writes it with
-:func:`write_merged` when its points have run (see :mod:`roughnav.sweep`).
+:func:`write_merged` when its points have run (see :mod:`roughnav.sweep`). A merge's outputs
+(the merged and aggregated tables, the figures) are written together: into a temporary folder,
+then renamed into place, the previous merge's other outputs removed, so that the folder never
+holds a table of one merge beside a figure of another.
 """
 
 from __future__ import annotations
@@ -9,6 +12,8 @@ from __future__ import annotations
 import importlib
 import json
 import math
+import os
+import shutil
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -21,7 +26,7 @@ from roughnav.config import ParameterError
 from roughnav.evaluation import STATS, aggregate
 from roughnav.paths import MANIFEST, RESULTS_DIR, sweep_folder
 from roughnav.plotting import save_figure, use_style
-from roughnav.records import read_record
+from roughnav.records import read_record, remove_stale_temporaries
 from roughnav.registry import Paper
 from roughnav.results import METRICS_FILE, save_table
 
@@ -151,25 +156,56 @@ def plot_sweep(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path) ->
     return [path]
 
 
+OUTPUT_SUFFIXES = (".csv", ".md", ".png", ".svg", ".pdf")
+"""What a merge writes at the top of a sweep folder (beside ``sweep.json`` and the points)."""
+
+
 def write_merged(
     paper: Paper, profile: str, sweep_name: str, results_dir: Path = RESULTS_DIR
 ) -> tuple[pd.DataFrame, list[Path]]:
     """Merge a sweep and write ``merged``, ``aggregated`` (CSV + Markdown) and its figures
-    (the paper's ``sweep_plotter``, else :func:`plot_sweep`); returns the merged table and the
-    files written."""
+    (the paper's ``sweep_plotter``, else :func:`plot_sweep`), all together; returns the
+    merged table and the files written. A merge of no complete point writes the empty
+    ``merged`` table and removes the previous merge's aggregated table and figures."""
     folder = sweep_folder(paper.paper_id, profile, sweep_name, results_dir)
     merged = merge(paper.paper_id, profile, sweep_name, results_dir)
-    written = [save_table(merged, folder, "merged")]
-    if merged.empty:
-        return merged, written
-    aggregated = aggregate(merged)
-    written.append(save_table(aggregated, folder, "aggregated"))
-    plotter = plot_sweep
-    if paper.sweep_plotter:
-        module, name = paper.sweep_plotter.split(":")
-        plotter = getattr(importlib.import_module(module), name)
-    written += [Path(p) for p in plotter(merged, aggregated, folder)]
-    return merged, written
+    remove_stale_temporaries(folder, (".merge.tmp-*",))  # left by a killed merge
+    tmp = folder / f".merge.tmp-{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    try:
+        written = [save_table(merged, tmp, "merged")]
+        if not merged.empty:
+            aggregated = aggregate(merged)
+            written.append(save_table(aggregated, tmp, "aggregated"))
+            written += [Path(p) for p in _plotter(paper)(merged, aggregated, tmp)]
+        _move_outputs(tmp, folder)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return merged, [folder / p.relative_to(tmp) if p.is_relative_to(tmp) else p for p in written]
+
+
+def _plotter(paper: Paper) -> Any:
+    """The paper's ``sweep_plotter`` (``"module:function"``), else :func:`plot_sweep`."""
+    if not paper.sweep_plotter:
+        return plot_sweep
+    module, name = paper.sweep_plotter.split(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def _move_outputs(tmp: Path, folder: Path) -> None:
+    """Rename every output in ``tmp`` into ``folder``, then remove the outputs of the previous
+    merge that this one did not write (top-level files with an output suffix)."""
+    new = {p.name for p in tmp.iterdir()}
+    for name in sorted(new):
+        target = folder / name
+        if target.is_dir():
+            shutil.rmtree(target)
+        os.replace(tmp / name, target)
+    for path in folder.iterdir():
+        stale = path.is_file() and path.suffix in OUTPUT_SUFFIXES and not path.name.startswith(".")
+        if stale and path.name not in new:
+            path.unlink()
 
 
 def load_merged(

@@ -413,8 +413,11 @@ def test_a_papers_sweep_plotter_replaces_the_generic_figure(toy, tmp_path, monke
     monkeypatch.setattr(sys.modules[__name__], "plotter", plotter, raising=False)
     paper = dataclasses.replace(toy, sweep_plotter=f"{__name__}:plotter")
     _, written = sweep_merge.write_merged(paper, "smoke", "gamma", tmp_path)
-    assert seen == [(1, ["a"], definition.folder)]
-    assert written[-1].name == "custom.png" and not (definition.folder / "sweep.png").exists()
+    # the plotter draws into a temporary folder of the sweep's, renamed into place with the rest
+    [(rows, metrics, out_dir)] = seen
+    assert (rows, metrics) == (1, ["a"]) and out_dir.parent == definition.folder
+    assert written[-1] == definition.folder / "custom.png"
+    assert not (definition.folder / "sweep.png").exists()
 
 
 def test_training_workers_take_their_torch_threads_from_the_environment(monkeypatch):

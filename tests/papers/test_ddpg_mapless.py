@@ -15,7 +15,7 @@ from matplotlib.container import BarContainer
 
 import roughnav.experiment as experiment
 import roughnav.paths
-from roughnav import registry
+from roughnav import registry, verdicts
 from roughnav.agents.policy import FunctionPolicy
 from roughnav.config import ParameterError, params_from_json, params_to_json
 from roughnav.envs import mapless
@@ -27,7 +27,7 @@ from roughnav.envs.mapless import (
     TaiReward,
 )
 from roughnav.envs.rewards import StepContext
-from roughnav.evaluation import aggregate
+from roughnav.evaluation import TWO_LEVEL, aggregate
 from roughnav.experiment import (
     AGENTS_DIR,
     MODEL_FILE,
@@ -169,15 +169,6 @@ def test_run_specs_cover_curriculum_and_ablation_with_equal_budgets():
     totals = {s.variant: sum(n for _, n in s.params.stages) for s in specs}
     assert totals["curriculum"] == totals["scratch"]
     assert isinstance(specs[0], RunSpec)
-
-
-def test_reaction_times_from_known_traces():
-    t = np.arange(1, 6) * 0.1
-    none = pd.DataFrame({"probe": "none", "t_s": t, "a_v": 1.0, "a_omega": 0.0})
-    static = none.assign(probe="static", a_omega=[0, 0, 0, 0.5, 0.5])
-    moving = none.assign(probe="moving", a_omega=[0, 0.3, 0.3, 0.3, 0.3])
-    out = analysis.reaction_times(pd.concat([none, static, moving]))
-    assert out == pytest.approx({"static": 0.4, "moving": 0.2})
 
 
 def test_evaluate_cli_without_saved_agents_exits_2(tmp_path):
@@ -605,3 +596,290 @@ def test_sweep_table_reads_the_saved_aggregation_instead_of_bootstrapping_again(
     saved = analysis.budget_table(merged, aggregate(merged))
     pd.testing.assert_frame_equal(fresh, saved)
     assert fresh["success"].tolist() == pytest.approx([0.55])
+
+
+# -- the Fig. 6 probes ---------------------------------------------------------------------------
+
+
+def _trace(probe, a_v, a_omega, collision=None, reached=None, seed=0, pose=0):
+    n = len(a_v)
+    return pd.DataFrame({"seed": seed, "pose": pose, "probe": probe, "step": np.arange(1, n + 1),
+                         "t_s": 0.1 * np.arange(1, n + 1), "a_v": a_v, "a_omega": a_omega,
+                         "collision": collision or [False] * n,
+                         "reached": reached or [False] * n})  # fmt: skip
+
+
+def test_reactions_slow_times_and_outcomes_from_known_traces():
+    none = _trace("none", [1.0] * 5, [0.0] * 5, reached=[False] * 4 + [True])
+    static = _trace("static", [1, 0.5, 0.5, 1, 1], [0, 0, 0, 0.5, 0.5])  # turns at step 4
+    moving = _trace("moving", [1, 1, 0.5, 1], [0, 0.3, 0.3, 0.3], collision=[False] * 3 + [True])
+    assert ev.reaction_time(static, none) == (pytest.approx(0.4), False)
+    assert ev.reaction_time(moving, none) == (pytest.approx(0.2), False)
+    assert ev.slow_time(static, none) == pytest.approx(0.2)  # steps 2 and 3 are 0.5 below
+    assert ev.slow_time(moving, none) == pytest.approx(0.1)
+    calm = _trace("static", [1.0] * 3, [0.05] * 3)  # never departs by more than 0.1
+    assert ev.reaction_time(calm, none) == (pytest.approx(0.4), True)  # censored after step 3
+    assert [ev.probe_outcome(t) for t in (none, moving, calm)] == ["reached", "collision",
+                                                                    "timeout"]  # fmt: skip
+    row = ev.probe_reactions(pd.concat([none, static, moving])).iloc[0]
+    assert row["omega_lead_s"] == pytest.approx(0.2)  # 0.4 - 0.2: the moving cube first
+    assert row["slow_time_moving_minus_static_s"] == pytest.approx(-0.1)
+    assert (row["outcome_static"], row["outcome_moving"], row["collision_moving"]) == (
+        "timeout", "collision", 1.0)  # fmt: skip
+    assert not row["static_censored"] and not row["moving_censored"]
+
+
+def test_probe_poses_differ_fit_the_arena_and_alternate_sides():
+    poses = ev.probe_poses()
+    assert len(poses) == 8 and poses == ev.probe_poses()  # drawn from a fixed seed
+    assert [p.side for p in poses] == [1, -1] * 4
+    for k, p in enumerate(poses):
+        x, y, yaw = p.start
+        assert 2 * math.pi * k / 8 <= yaw < 2 * math.pi * (k + 1) / 8  # one per sector
+        assert max(abs(c) for c in (x, y, *p.goal)) <= 1.6
+        assert max(abs(c) for c in p.cube) <= 0.4
+        # the cube is on the straight line from the start to the goal, 1.6 m ahead
+        assert math.hypot(p.cube[0] - x, p.cube[1] - y) == pytest.approx(1.6)
+        assert math.atan2(p.goal[1] - y, p.goal[0] - x) == pytest.approx(
+            math.atan2(math.sin(yaw), math.cos(yaw)))  # fmt: skip
+    assert len({p.cube for p in poses}) == 8  # not one drive turned by the arena's symmetry
+    with pytest.raises(ValueError, match="does not fit"):
+        ev.probe_poses(before=3.0)
+
+
+def test_probe_layouts_start_the_static_and_the_moving_cube_at_the_same_place():
+    pose = ev.probe_poses()[1]  # side -1: to the robot's right
+    layouts = ev.probe_layouts(pose)
+    assert layouts["none"].obstacles == () and layouts["none"].moving == ()
+    (cube,) = layouts["static"].obstacles
+    (moving,) = layouts["moving"].moving
+    assert (cube.x, cube.y) == pytest.approx(pose.cube)
+    assert moving.position(0.0) == pytest.approx(pose.cube)
+    assert moving.obstacle == cube and moving.speed == pytest.approx(0.2)
+    x, y = moving.position(1.0)  # 0.2 m along, perpendicular to the line, to the right
+    yaw = pose.start[2]
+    assert (x - cube.x, y - cube.y) == pytest.approx((0.2 * math.sin(yaw), -0.2 * math.cos(yaw)))
+
+
+def _saved_runs(model_path, config, root, variants=("curriculum",), seeds=(0,)):
+    """Run folders of the tiny agent with their train.json, as the notebook's runs have."""
+    params = train.run_specs(config, root)[0].params
+    specs = [RunSpec(v, s, params, root, "x:y") for v in variants for s in seeds]
+    for spec in specs:
+        spec.run_dir.mkdir(parents=True, exist_ok=True)
+        (spec.run_dir / MODEL_FILE).write_bytes(model_path.read_bytes())
+        (spec.run_dir / TRAIN_RECORD).write_text(json.dumps({"params": params_to_json(params)}))
+    return specs
+
+
+def test_a_probe_stops_at_a_collision_and_same_starts_see_the_same_first_step(tiny_agent, tmp_path):
+    pose = ev.probe_poses()[0]
+    env = ev.make_eval_env("a", 0.5, layout=ev.probe_layouts(pose)["static"])
+    straight = FunctionPolicy(lambda obs: np.array([1.0, 0.0], dtype=np.float32))
+    rows = ev.drive_probe(straight, env, pose, 60)
+    env.close()
+    assert rows[-1]["collision"] and len(rows) < 60  # straight into the cube: 1.6 m ahead
+    assert [r["step"] for r in rows] == list(range(1, len(rows) + 1))
+    assert rows[0]["v"] == pytest.approx(0.5)
+    model_path, _, _, config = tiny_agent
+    saved = _saved_runs(model_path, config, tmp_path)[0].run_dir / MODEL_FILE
+    traces = ev.probe_agent(saved, ev.probe_poses(2), steps=6)
+    assert set(traces["probe"]) == set(ev.PROBES) and set(traces["pose"]) == {0, 1}
+    first = traces[traces["step"] == 1].set_index(["pose", "probe"])[["a_v", "a_omega"]]
+    for k in (0, 1):  # the static and the moving cube start at the same place: same first view
+        assert first.loc[(k, "static")].tolist() == first.loc[(k, "moving")].tolist()
+    pd.testing.assert_frame_equal(traces, ev.probe_agent(saved, ev.probe_poses(2), steps=6))
+
+
+def test_fig6_probes_drive_every_curriculum_seed_and_plot_with_legends(tiny_agent, tmp_path):
+    model_path, _, _, config = tiny_agent
+    specs = _saved_runs(model_path, config, tmp_path, ("curriculum", "scratch"), (0, 3))
+    traces = ev.fig6_probes(config, specs, ev.probe_poses(2), steps=4)
+    assert sorted(set(traces["seed"])) == [0, 3]  # the curriculum seeds only
+    reactions = ev.probe_reactions(traces)
+    assert len(reactions) == 4  # 2 seeds x 2 poses
+    fig = figures.plot_fig6(traces, reactions, seed=3, pose=1)
+    labels = [t.get_text() for ax in fig.axes for t in ax.get_legend().get_texts()]
+    for label in ("no cube", "static cube", "moving cube", "seed 0", "seed 3",
+                  "same for both cubes", "a run with no reaction (censored)"):  # fmt: skip
+        assert label in labels
+    assert any(lb.startswith("moving cube: ") for lb in labels)  # the reaction lines
+    assert all(ax.get_xlabel() and ax.get_ylabel() for ax in fig.axes)
+
+
+# -- the claims' measurements and verdicts ------------------------------------------------------
+
+
+def _targets():
+    """Two seeds, three targets a world: success b 2/3 and 1/3, unseen1 3/3 and 2/3."""
+    rows = []
+    outcomes = {("b", 0): "rrc", ("b", 1): "rct", ("unseen1", 0): "rrr", ("unseen1", 1): "rrc",
+                ("unseen2", 0): "rct", ("unseen2", 1): "ctt"}  # fmt: skip
+    times = {"b": 5.0, "unseen1": 6.0, "unseen2": 8.0}
+    names = {"r": "reached", "c": "collision", "t": "timeout"}
+    for (world, seed), code in outcomes.items():
+        table = pd.DataFrame(
+            [
+                {"target": k, "outcome": names[c], "time_s": times[world] + seed}
+                for k, c in enumerate(code)
+            ]
+        )
+        rows.append((("curriculum", seed, world), table))
+    scratch = pd.DataFrame([{"target": 0, "outcome": "reached", "time_s": 1.0}])
+    rows.append((("scratch", 0, "b"), scratch))
+    return dict(rows)
+
+
+def test_target_outcomes_and_measurements_of_every_rule_metric_by_hand():
+    targets = ev.target_outcomes(_targets())
+    assert len(targets) == 18 and set(targets["seed"]) == {0, 1}  # the curriculum's only
+    assert targets["time_s"].notna().sum() == 9  # reached targets only are timed
+    fig5 = pd.DataFrame({"ratio_ddpg_over_rrt": [1.1, np.nan, 1.3], "ddpg_detour": [1.2, 1.0, 1.4],
+                         "rrt_detour": [1.09, 1.1, 1.08]})  # fmt: skip
+    reactions = pd.DataFrame({"seed": [0, 0, 1, 1], "omega_lead_s": [0.0, 0.2, 0.1, 0.1],
+                              "slow_time_moving_minus_static_s": [-1.0, 0.0, -0.5, -0.5],
+                              "collision_moving": [0.0, 1.0, 0.0, 0.0]})  # fmt: skip
+    m = analysis.measure_claims(targets, fig5, 0, reactions)
+    assert set(m) == {c.rule.metric for c in verdicts.claims(PAPER_FACTS).values()}
+    assert m["success_b"].estimate.value == pytest.approx(0.5)  # (2/3 + 1/3) / 2
+    assert m["success_b"].per_seed == pytest.approx({0: 2 / 3, 1: 1 / 3})
+    assert m["success_unseen1"].estimate.value == pytest.approx(5 / 6)
+    assert m["success_b"].estimate.n == "2 seeds × 3 targets"
+    assert m["success_b"].estimate.method.startswith(TWO_LEVEL)
+    est = m["success_unseen1"].estimate
+    assert est.low <= 2 / 3 and est.high == pytest.approx(1.0)  # the spread within seeds counts
+    # seed 1 reaches no target in unseen2: only seed 0 has a difference (8 - 6), and the
+    # unseen2 group is seed 0 alone: A = 8, B = the mean of seeds 0 and 1 in unseen1, 6.5
+    assert m["time_unseen2_minus_unseen1_s"].per_seed == pytest.approx({0: 2.0})
+    assert m["time_unseen2_minus_unseen1_s"].estimate.value == pytest.approx(8.0 - 6.5)
+    assert m["path_ratio_ddpg_over_rrt"].estimate.value == pytest.approx(1.2)
+    assert m["path_ratio_ddpg_over_rrt"].estimate.n == "1 seed × 2 targets"
+    assert m["omega_lead_s"].estimate.value == pytest.approx(0.1)
+    assert m["omega_lead_s"].estimate.n == "2 seeds × 2 start poses"
+    assert m["slow_time_moving_minus_static_s"].per_seed == pytest.approx({0: -0.5, 1: -0.5})
+    assert m["collision_rate_moving"].estimate.value == pytest.approx(0.25)
+    none = analysis.measure_claims(targets[targets["world"] != "unseen2"], fig5.iloc[1:2], 0,
+                                   reactions)  # fmt: skip
+    for metric in ("success_unseen2", "time_unseen2_minus_unseen1_s", "path_ratio_ddpg_over_rrt"):
+        assert none[metric].estimate is None and none[metric].missing
+
+
+PAPER_FACTS = analysis.PAPER.facts()
+
+
+def _merged():
+    rows = []
+    for variant, base in (("curriculum", 0.25), (TEST_FLOOR_VARIANT, 0.5)):
+        for seed, bump in ((0, -0.05), (1, 0.05)):
+            for world in ("b", "unseen1", "unseen2"):
+                for metric, value in (("success", base + bump), ("collision", 0.1),
+                                      ("timeout", 0.9 - base - bump)):  # fmt: skip
+                    point = {"speed_floor": "test", "stage_b_world": "b", "variant": variant}
+                    rows.append(
+                        {**point, "seed": seed, "world": world, "metric": metric, "value": value}
+                    )
+                    rows.append({**rows[-1], "stage_b_world": "b_random", "value": 0.99})
+    return pd.DataFrame(rows)
+
+
+def test_paper_setup_rows_read_the_sweep_point_with_seeds_only_cis():
+    setup = analysis.paper_setup_measurements(_merged(), "quick")
+    assert set(setup) == {"success_b", "success_unseen1", "success_unseen2"}
+    labelled = dict(setup["success_unseen1"])
+    assert list(labelled) == list(analysis.PAPER_SETUP_LABELS.values())
+    plain = labelled[analysis.PAPER_SETUP_LABELS["curriculum"]]
+    assert plain.estimate.value == pytest.approx(0.25)  # not the b_random point's 0.99
+    assert plain.per_seed == pytest.approx({0: 0.2, 1: 0.3})
+    assert "seeds only" in plain.estimate.method and plain.estimate.n == "2 seeds"
+    absent = analysis.paper_setup_measurements(None, "smoke")["success_unseen1"]
+    assert all(m.estimate is None and "not been run at profile 'smoke'" in m.missing
+               for _, m in absent)  # fmt: skip
+    causes = analysis.paper_setup_causes(_merged())
+    assert "65% time out" in causes[("success_unseen1", analysis.PAPER_SETUP_LABELS["curriculum"])]
+
+
+def test_run_deviations_name_deviations_8_and_9_where_the_config_uses_them():
+    quick = analysis.run_deviations(DdpgMaplessConfig.for_profile("quick"))
+    assert len(quick) == 2 and "(deviation 8)" in quick[0] and "(deviation 9)" in quick[1]
+    assert analysis.run_deviations(DdpgMaplessConfig.for_profile("paper")) == ()
+    only_b = DdpgMaplessConfig.for_profile("quick", overrides={"stage_b_world": "b"})
+    assert [d[-13:] for d in analysis.run_deviations(only_b)] == ["(deviation 8)"]
+
+
+def _measurement(metric, value, low, high):
+    est = analysis.Estimate(value, low, high, 2, "test", "2 seeds × 100 targets")
+    return analysis.Measurement(metric, est, {0: low, 1: high})
+
+
+def test_verdict_rows_judge_every_claim_and_give_the_papers_setup_its_own_rows():
+    claims = verdicts.claims(PAPER_FACTS)
+    measured = {c.rule.metric: _measurement(c.rule.metric, 0.0, -0.01, 0.01)
+                for c in claims.values()}  # fmt: skip
+    measured["success_unseen1"] = _measurement("success_unseen1", 0.975, 0.96, 0.99)
+    setup = analysis.paper_setup_measurements(_merged(), "quick")
+    used = analysis.run_deviations(DdpgMaplessConfig.for_profile("quick"))
+    rows = analysis.verdict_rows(claims, measured, used, setup)
+    assert len(rows) == len(claims) + 6  # two setup rows for each of the three success rates
+    table = verdicts.verdict_table(rows)
+    assert verdicts.recompute(table) == []
+    by = {(r.claim.id, r.label): r.verdict for r in rows}
+    ours = by[("success_unseen1", "")]
+    assert ours.verdict == verdicts.REPRODUCED_WITH_DEVIATIONS and "(deviation 9)" in ours.reason
+    paper_rows = [v for (cid, label), v in by.items() if cid == "success_unseen1" and label]
+    assert [v.verdict for v in paper_rows] == [verdicts.NOT_REPRODUCED] * 2
+    assert all(v.deviations == () for v in paper_rows)  # the paper's own setup
+    assert by[("fig6_turns_earlier", "")].verdict == verdicts.NOT_REPRODUCED  # lead 0 +- 0.01
+    per_seed = analysis.per_seed_table(claims, measured, setup)
+    assert list(per_seed.columns) == ["id", "setup", "metric", "seed 0", "seed 1"]
+    assert len(per_seed) == len(rows)
+    with pytest.raises(KeyError, match="no measurement of omega_lead_s"):
+        analysis.verdict_rows(claims, {k: v for k, v in measured.items()
+                                       if k != "omega_lead_s"}, used)  # fmt: skip
+    targets = ev.target_outcomes(_targets())
+    fig5 = pd.DataFrame({"ratio_ddpg_over_rrt": [1.1], "ddpg_detour": [1.2], "rrt_detour": [1.09]})
+    reactions = pd.DataFrame(
+        {
+            "seed": [0],
+            "reaction_static_s": [0.4],
+            "reaction_moving_s": [0.4],
+            "static_censored": [False],
+            "moving_censored": [True],
+            "slow_static_s": [1.2],
+            "slow_moving_s": [0.3],
+            "collision_moving": [1.0],
+            "outcome_static": ["reached"],
+        }
+    )
+    causes = analysis.likely_causes(targets, fig5, reactions)
+    assert set(causes) == set(analysis.SEE) and "1 of 1 moving-cube runs" in causes[
+        "avoids_moving_cube"]  # fmt: skip
+    assert "0.3 s with the moving one" in causes["fig6_slows_longer"]
+    paragraphs = analysis.found_paragraphs(rows, causes, analysis.paper_setup_causes(_merged()))
+    assert len(paragraphs) == len(rows)  # every not-reproduced row found its cause
+    lead = paragraphs[[r.claim.id for r in rows].index("fig6_turns_earlier")]
+    assert "Likely cause: the policy sees one scan" in lead and "See section 5" in lead
+
+
+def test_fig4_and_fig5_have_a_legend_for_every_path_and_marker():
+    run = pd.DataFrame([{"goal_x": 0.5, "goal_y": 0.5, "outcome": "reached"},
+                        {"goal_x": -0.5, "goal_y": 0.5, "outcome": "collision"}])  # fmt: skip
+    run.attrs["trajectories"] = [[(0, 0), (0.5, 0.5)], [(0.5, 0.5), (-0.5, 0.5)]]
+    layout = ev.probe_layouts(ev.probe_poses()[0])["static"]
+    fig = figures.plot_fig4({"b": (layout, run), "unseen1": (layout, run)}, "agent")
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert labels == ["target 1: reached", "target 2: collision", "target", "obstacle"]
+    fig5 = {"layout": layout, "targets": np.array([(0.5, 0.5), (-0.5, 0.5)]), "ddpg": run,
+            "rrt": [{"trajectory": np.array(t), "reached": True}
+                    for t in run.attrs["trajectories"]]}  # fmt: skip
+    fig = figures.plot_fig5(fig5)
+    labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert labels[:2] == ["to target 1: reached", "to target 2: collision"]
+    assert "obstacle" in labels and "target (numbered in order)" in labels
+    assert all(ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "y (m)" for ax in fig.axes)
+
+
+def test_show_table_prints_long_text_in_full(capsys):
+    text = "a claim whose text runs on well beyond the fifty characters pandas keeps by default"
+    analysis.show_table(pd.DataFrame({"claim": [text], "value": [0.123456]}))
+    printed = capsys.readouterr().out
+    assert text in printed and "0.123" in printed and "0.123456" not in printed

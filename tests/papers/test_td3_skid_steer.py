@@ -1,23 +1,27 @@
 """td3_skid_steer: eq. 11, the 24-D state, the A/B/C layouts, the goal curriculum, the TD3
-statistics, the ICR fit, the convergence rule, run specs and the CLI."""
+statistics, the ICR fit, the convergence rule, run specs and the CLI; the verdicts: test
+episodes and their per-seed tables, the claims' estimates on hand-made outcomes, every rule
+passing and failing, the deviations, the computed causes, the figures' legends."""
 
 import json
 import math
 import warnings
 from dataclasses import replace
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
 
 import roughnav  # noqa: F401
-from roughnav import registry
+from roughnav import registry, verdicts
 from roughnav.agents.noise import LinearDecayGaussianNoise
 from roughnav.config import ParameterError, params_from_json, params_to_json
 from roughnav.envs import skid_steer as ss
 from roughnav.envs.rewards import StepContext
+from roughnav.evaluation import TWO_LEVEL, Estimate
 from roughnav.experiment import TRAIN_RECORD, Progress, load_params
-from roughnav.papers.td3_skid_steer import analysis, evaluate, train
+from roughnav.papers.td3_skid_steer import analysis, evaluate, figures, train
 from roughnav.papers.td3_skid_steer.config import Td3SkidSteerParams
 from roughnav.sim.arenas import generate_layout
 from roughnav.sim.robots import Husky, IcrKinematicModel
@@ -517,3 +521,310 @@ def test_break_even_gamma_and_config_defaults_agree_with_the_env():
     paper = registry.resolve("td3_skid_steer", "paper")
     assert (paper.goal_sigma_start, paper.goal_sigma_end) == ss.GOAL_SIGMA
     assert paper.gamma <= ss.break_even_gamma()  # arriving is worth at least stopping short
+
+
+# -- the verdicts: test episodes, estimates, rules, causes (issue 17) -------------------------
+
+
+def _episodes(variant, seed, world, outcomes, excess=None):
+    """Hand-made test episodes of one run: outcome per episode, near-goal excess on successes."""
+    excess = excess or [1.5] * len(outcomes)
+    return pd.DataFrame(
+        [
+            {"variant": variant, "seed": seed, "world": world, "episode": k, "outcome": o,
+             "steps": 10, "time_s": 1.0, "path_m": 1.0, "start_distance_m": 2.0,
+             "near_goal_s": 1.0, "min_clearance_m": 1.0,
+             "near_goal_excess_s": x if o == "success" else float("nan")}
+            for k, (o, x) in enumerate(zip(outcomes, excess, strict=True))
+        ]
+    )  # fmt: skip
+
+
+S, C, T = "success", "collision", "timeout"
+
+
+def _test_set():
+    """husky_B: 2 seeds x 4 episodes in A, B and C; diffdrive_B in B. Success in B: seed 0
+    2/4, seed 1 3/4 (mean 0.625); the ideal drive 4/4 and 3/4 (0.875)."""
+    frames = [
+        _episodes("husky_B", 0, "B", [S, S, C, T], excess=[0.5, 2.0, 0, 0]),
+        _episodes("husky_B", 1, "B", [S, S, S, C], excess=[1.0, 1.2, 3.0, 0]),
+        _episodes("diffdrive_B", 0, "B", [S, S, S, S]),
+        _episodes("diffdrive_B", 1, "B", [S, S, S, C]),
+    ]
+    for world in ("A", "C"):
+        frames += [_episodes("husky_B", 0, world, [S, C, C, T]),
+                   _episodes("husky_B", 1, world, [S, S, C, C])]  # fmt: skip
+    return evaluate.episode_outcomes(pd.concat(frames, ignore_index=True))
+
+
+def test_episode_outcomes_mark_each_outcome_and_the_pauses():
+    out = _test_set()
+    b0 = out[(out["variant"] == "husky_B") & (out["seed"] == 0) & (out["world"] == "B")]
+    assert list(b0["success"]) == [1, 1, 0, 0] and list(b0["collision"]) == [0, 0, 1, 0]
+    assert list(b0["timeout"]) == [0, 0, 0, 1]
+    # excess 0.5 s: no pause, 2.0 s: a pause (> 1 s); no pause value off the successes
+    assert list(b0["paused"].iloc[:2]) == [0.0, 1.0] and b0["paused"].iloc[2:].isna().all()
+    b1 = out[(out["variant"] == "husky_B") & (out["seed"] == 1) & (out["world"] == "B")]
+    assert list(b1["paused"].iloc[:3]) == [0.0, 1.0, 1.0]  # 1.0 s exactly is no pause
+
+
+def test_per_seed_tables_of_the_test_episodes():
+    out = _test_set()
+    per_seed = evaluate.per_seed_metrics(out)
+    assert list(per_seed.columns[:3]) == ["variant", "seed", "world"]
+    first = per_seed.iloc[0]
+    assert (first["variant"], first["seed"], first["world"]) == ("husky_B", 0, "B")
+    assert (first["success"], first["collision"], first["timeout"], first["episodes"]) == (
+        0.5, 0.25, 0.25, 4)  # fmt: skip
+    assert first["near_goal_excess_s"] == pytest.approx(1.25)  # mean of 0.5 and 2.0
+    inputs = evaluate.claim_inputs_per_seed(out).set_index(["variant", "seed", "world"])
+    assert inputs.loc[("husky_B", 1, "B"), "pause_share"] == pytest.approx(2 / 3)
+    assert inputs.loc[("husky_B", 1, "B"), "successes"] == 3
+    assert inputs.loc[("diffdrive_B", 0, "B"), "success"] == 1.0
+
+
+def test_evaluate_episodes_tests_husky_everywhere_and_others_in_b(monkeypatch, tmp_path):
+    quick = registry.resolve("td3_skid_steer", "quick", overrides={"eval_episodes": 2})
+    specs = train.run_specs(quick, tmp_path)
+    calls = []
+
+    def fake_run(policy, world, robot, n, seed, hz, sigma):
+        calls.append((world, robot, n, seed))
+        table = pd.DataFrame({"episode": range(n), "outcome": [S, C][:n], "time_s": 1.0,
+                              "path_m": 1.0, "near_goal_s": 0.5,
+                              "near_goal_excess_s": [0.0, float("nan")][:n]})  # fmt: skip
+        table.attrs["trajectories"] = [[(0, 0)]] * n
+        return table
+
+    monkeypatch.setattr(evaluate, "run_episodes", fake_run)
+    monkeypatch.setattr(evaluate.Td3Policy, "load", classmethod(lambda cls, path: None))
+    monkeypatch.setattr(evaluate, "parallel_map", lambda fn, items, desc: [fn(x) for x in items])
+    episodes = evaluate.evaluate_episodes(quick, specs)
+    husky = episodes[episodes["variant"] == "husky_B"]
+    assert sorted(set(husky["world"])) == ["A", "B", "C"]
+    assert set(episodes.loc[episodes["variant"] == "diffdrive_B", "world"]) == {"B"}
+    assert len(episodes) == 2 * 2 * (3 + 1) and episodes.attrs == {}
+    assert {c[3] for c in calls} == {s.seed + evaluate.EVAL_SEED_OFFSET for s in specs}
+    per_seed = evaluate.evaluate_runs(quick, specs)
+    pd.testing.assert_frame_equal(per_seed, evaluate.per_seed_metrics(episodes))
+    assert (per_seed["success"] == 0.5).all() and (per_seed["episodes"] == 2).all()
+
+
+def test_eq11_table_shows_every_gamma_to_its_precision():
+    table = analysis.eq11_table()
+    shown = analysis.eq11_display(table)
+    assert list(shown["gamma"]) == ["0.9", "0.95", "0.97", "0.99", "0.99999"]  # not "1.0"
+    assert list(shown["horizon 1/(1-gamma) (steps)"]) == [
+        "10.0", "20.0", "33.3", "100.0", "100,000.0"]  # fmt: skip
+    # standing at 1 m pays 1/1 + 1 = 2 a step: 2 / (1 - 0.9) = 20
+    assert table["value of standing at 1.0 m"].iloc[0] == pytest.approx(20.0)
+    assert shown["value of standing at 1.0 m"].iloc[-1] == "200,000.0"
+    assert (table["arriving"] == 100.0).all()
+
+
+def _sweep():
+    """An envs sweep's merged table: A with final_q_change rows, C only with binned curves
+    (q_avg 40 in the fourth fifth, 50 in the last: q_change |50 - 40| / 50 = 0.2), B's Husky
+    tested in A (test success 0.9 and 0.7)."""
+    rows = [{"train_worlds": "A", "variant": "husky_A", "seed": s, "world": "A",
+             "timestep": float("nan"), "metric": "final_q_change", "value": q}
+            for s, q in ((0, 0.04), (1, 0.06))]  # fmt: skip
+    for seed in (0, 1):
+        for t in range(100, 1001, 100):
+            q = 50.0 if t > 800 else 40.0 if t > 600 else float(t) / 20
+            for metric, value in (("q_avg", q), ("loss", 1.0)):
+                rows.append({"train_worlds": "C", "variant": "husky_C", "seed": seed,
+                             "world": "C", "timestep": float(t), "metric": metric,
+                             "value": value})  # fmt: skip
+        rows.append({"train_worlds": "B", "variant": "husky_B", "seed": seed, "world": "A",
+                     "timestep": float("nan"), "metric": "test_success",
+                     "value": (0.9, 0.7)[seed]})  # fmt: skip
+    rows.append({"train_worlds": "A", "variant": "husky_A", "seed": 0, "world": "B",
+                 "timestep": float("nan"), "metric": "test_success", "value": 0.1})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def test_q_change_from_a_sweep_and_from_this_run():
+    swept = analysis.sweep_q_change(_sweep())
+    got = {(r["world"], r["seed"]): (r["q_change"], r["source"]) for _, r in swept.iterrows()}
+    assert got[("A", 0)] == (0.04, "envs sweep") and got[("A", 1)][0] == 0.06
+    assert got[("C", 0)][0] == pytest.approx(0.2) and "binned" in got[("C", 0)][1]
+    runs = pd.DataFrame({"world": ["C"], "seed": [0], "q_change": [0.01]})
+    both = analysis.q_changes(runs, _sweep())
+    assert list(zip(both["world"], both["source"], strict=True)) == [
+        ("A", "envs sweep"),
+        ("A", "envs sweep"),
+        ("C", "this run"),
+    ]  # this run's C wins
+    assert analysis.q_changes(runs).equals(runs.assign(source="this run"))
+
+
+def test_sweep_rows_carry_the_convergence_rule_q_change():
+    t1 = pd.DataFrame([{"world": "B", "seed": 0, "wall_h": 0.1, "q_max": 2.0, "q_avg": 1.0,
+                        "loss": 0.5, "q_change": 0.03, "converged": True}])  # fmt: skip
+    empty = pd.DataFrame(columns=["variant", "seed", "world", "success", "collision"])
+    binned = pd.DataFrame(columns=["variant", "seed", "timestep", "q_avg", "q_max", "loss"])
+    rows = analysis.sweep_rows(empty, t1, binned)
+    assert {"metric": "final_q_change", "value": 0.03, "variant": "husky_B", "seed": 0,
+            "world": "B"} in rows  # fmt: skip
+
+
+def test_deviations_are_computed_from_the_config():
+    quick = registry.resolve("td3_skid_steer", "quick")
+    paper = registry.resolve("td3_skid_steer", "paper")
+    used = analysis.deviations(quick, paper)
+    assert not any(";" in d for d in used)  # verdicts join them with "; "
+    assert any("gamma 0.97" in d for d in used)
+    budget = next(d for d in used if "deviation 6" in d)
+    assert "total_steps 100000 vs 300000" in budget and "net_arch 128x128 vs 800x600" in budget
+    assert "seeds" not in budget and "eval_episodes" not in budget  # not the paper's setup
+    own = analysis.deviations(paper, paper)
+    assert not any("deviation 6" in d for d in own) and len(own) == len(used) - 1
+    cimurs = registry.resolve("td3_skid_steer", "paper", overrides={"gamma": 0.99999})
+    assert not any("deviation 3" in d for d in analysis.deviations(cimurs, paper))
+
+
+def test_claim_estimates_known_answers():
+    q = pd.DataFrame({"world": ["B", "B", "A"], "seed": [0, 1, 0],
+                      "q_change": [0.02, 0.04, float("nan")],
+                      "source": "this run"})  # fmt: skip
+    got = analysis.claim_estimates(_test_set(), q, "husky_B", ("B",))
+    assert got["q_change_B"].value == pytest.approx(0.03)
+    assert got["q_change_B"].method.startswith("per-seed values only")
+    assert got["q_change_B"].n == "2 seeds"
+    assert "too short" in got["q_change_A"] and "no Husky trained in C" in got["q_change_C"]
+    success_b = got["transfer_success_B"]
+    assert success_b.value == pytest.approx(0.625)  # mean of 2/4 and 3/4
+    assert success_b.method.startswith(TWO_LEVEL) and success_b.n == "2 seeds × 4 episodes"
+    assert 0.25 <= success_b.low <= 0.625 <= success_b.high <= 1.0
+    assert got["transfer_collision_A"].value == pytest.approx(0.5)  # 2/4 and 2/4
+    assert got["transfer_success_C"].value == pytest.approx(0.375)  # 1/4 and 2/4
+    diff = got["success_diffdrive_minus_husky_B"]
+    assert diff.value == pytest.approx(0.875 - 0.625) and "A − B" in diff.method
+    # successes in B: seed 0 pauses in 1 of 2, seed 1 in 2 of 3
+    assert got["pause_share"].value == pytest.approx((1 / 2 + 2 / 3) / 2)
+    only_a = analysis.claim_estimates(_test_set().iloc[:0], q.iloc[:0], "husky_A", ("A",))
+    assert all(isinstance(v, str) for v in only_a.values())
+    assert "no Husky trained in B" in only_a["transfer_success_A"]
+
+
+def test_sweep_estimates_are_per_seed_only():
+    got = analysis.sweep_estimates(_sweep())
+    assert got["q_change_A"].value == pytest.approx(0.05) and got["q_change_A"].n == "2 seeds"
+    assert got["q_change_C"].value == pytest.approx(0.2)
+    assert got["transfer_success_A"].value == pytest.approx(0.8)  # husky_B's, not husky_A's
+    assert "no episodes" in got["transfer_success_A"].method
+    assert "transfer_collision_A" not in got and "q_change_B" not in got
+
+
+def _claims():
+    return verdicts.claims(registry.get("td3_skid_steer").facts())
+
+
+def _est(low, high):
+    return Estimate((low + high) / 2, low, high, 3, "hand-made", "3 seeds")
+
+
+@pytest.mark.parametrize(
+    ("claim", "low", "high", "expected"),
+    [
+        ("converges_B", 0.02, 0.06, "reproduced with deviations"),  # every seed within 10 %
+        ("converges_B", 0.15, 0.30, "not reproduced"),  # the average Q still moves
+        ("converges_C", 0.05, 0.15, "inconclusive"),
+        ("not_converged_A", 0.15, 0.30, "reproduced with deviations"),  # A keeps moving
+        ("not_converged_A", 0.02, 0.06, "not reproduced"),  # A settles as B does
+        ("transfer_success_C", 0.86, 0.95, "reproduced with deviations"),
+        ("transfer_success_C", 0.40, 0.55, "not reproduced"),
+        ("transfer_collision_B", 0.00, 0.08, "reproduced with deviations"),
+        ("transfer_collision_B", 0.15, 0.30, "not reproduced"),
+        ("skid_steer_harder", 0.08, 0.20, "reproduced with deviations"),
+        ("skid_steer_harder", -0.04, 0.04, "not reproduced"),  # a tie fails
+        ("pauses_near_goal", 0.00, 0.03, "not reproduced"),
+    ],
+)
+def test_each_rule_can_pass_and_fail_on_plausible_outcomes(claim, low, high, expected):
+    """The convergence rule discriminates: the same outcome cannot pass as converged in B and
+    as not converged in A."""
+    claims = _claims()
+    metric = claims[claim].rule.metric
+    rows = analysis.judge_claims(claims, {metric: _est(low, high)}, ["a deviation"])
+    row = next(r for r in rows if r.claim.id == claim)
+    assert row.verdict.verdict == expected
+    assert "a deviation" in row.verdict.reason
+
+
+def test_judge_claims_names_what_is_missing_and_keeps_table1_untested():
+    claims = _claims()
+    rows = analysis.judge_claims(claims, {"q_change_B": _est(0.02, 0.06)}, ["a deviation"])
+    assert [r.claim.id for r in rows] == list(claims)  # every claim, in the yaml's order
+    by_id = {r.claim.id: r for r in rows}
+    assert by_id["table1_values"].verdict.verdict == "not tested"
+    assert "gamma 0.99999" in by_id["table1_values"].verdict.reason
+    assert by_id["pauses_near_goal"].verdict.verdict == "not tested"
+    assert "computes no pause_share" in by_id["pauses_near_goal"].verdict.reason
+    table = verdicts.verdict_table(rows)
+    assert verdicts.recompute(table) == []
+    labelled = analysis.judge_claims(claims, {"q_change_B": _est(0.02, 0.06)}, label="paper",
+                                     measured_only=True)  # fmt: skip
+    assert [r.claim.id for r in labelled] == ["converges_B"] and labelled[0].label == "paper"
+    assert labelled[0].verdict.verdict == "reproduced"  # no deviations passed
+
+
+def test_every_claim_not_reproduced_gets_a_computed_cause():
+    claims = _claims()
+    testable = [c for c in claims.values() if c.rule.testable]
+    # every testable claim not reproduced: each needs its cause, or found_paragraph raises
+    far = {"q_change_B": _est(0.5, 0.6), "q_change_C": _est(0.5, 0.6),
+           "q_change_A": _est(0.01, 0.02), "success_diffdrive_minus_husky_B": _est(-0.02, 0.02),
+           "pause_share": _est(0.0, 0.01)}  # fmt: skip
+    far |= {c.rule.metric: _est(0.3, 0.4) for c in testable if c.rule.metric not in far}
+    far |= {f"transfer_collision_{w}": _est(0.5, 0.6) for w in "ABC"}
+    rows = analysis.judge_claims(claims, far)
+    assert {r.verdict.verdict for r in rows if r.claim.rule.testable} == {"not reproduced"}
+    quick = registry.resolve("td3_skid_steer", "quick")
+    paper = registry.resolve("td3_skid_steer", "paper")
+    causes = analysis.likely_causes(_test_set(), quick, paper, (0.48, 0.64))
+    paragraphs = analysis.found_paragraphs(rows, causes)
+    assert len(paragraphs) == len(rows)
+    text = {r.claim.id: p for r, p in zip(rows, paragraphs, strict=True)}
+    assert "Likely cause: training stops after 100,000 steps, 33% of" in text["converges_B"]
+    # husky_B in C: collisions 2/4 and 2/4 (mean 50 %), time-outs 1/4 and 0 (12.5 %)
+    assert "in C 50% of the test episodes end in a collision and 12% time out" in (
+        text["transfer_success_C"])  # fmt: skip
+    assert "chi 0.48 to 0.64" in text["skid_steer_harder"]
+    assert "See section 7" in text["transfer_success_A"]
+    # without test episodes (a sweep's rows) the transfer causes still exist
+    bare = analysis.likely_causes(_test_set().iloc[:0], paper, paper, (0.5, 0.6))
+    assert "trained in B only, never in A" in bare["transfer_success_A"]
+    assert "even at the paper profile's" in bare["converges_B"]
+
+
+def test_trajectory_figure_has_a_legend_for_every_colour_and_marker():
+    def run(outcomes):
+        table = pd.DataFrame({"outcome": outcomes})
+        table.attrs["trajectories"] = [[(0.0, 0.0), (1.0, 1.0)] for _ in outcomes]
+        table.attrs["goals"] = [(2.0, 2.0) for _ in outcomes]
+        return table
+
+    fig = figures.plot_trajectories({"A": run([S, C]), "B": run([T]), "C": run([C])})
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["path: success", "path: collision", "path: time-out",
+                      "start (path's colour)", "goal", "collision", "obstacle", "wall"]  # fmt: skip
+    crosses = [line for ax in fig.axes for line in ax.lines if line.get_marker() == "x"]
+    assert len(crosses) == 2  # one where each collision ended
+    assert all(ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "y (m)" for ax in fig.axes)
+    plt.close(fig)
+
+
+def test_curve_legends_name_the_band_only_when_there_is_one():
+    binned = pd.DataFrame({"variant": "husky_B", "seed": [0, 0, 1, 1], "timestep": [1, 2] * 2,
+                           "q_avg": 1.0, "q_max": 2.0, "loss": 0.5})  # fmt: skip
+    fig = figures.plot_q_stats(binned, ["husky_B"])
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert texts == ["husky_B: mean over seeds (n=2)", "shaded: min-max over seeds"]
+    assert fig.axes[0].get_xlabel() == "training step (environment steps)"
+    plt.close(fig)
+    fig = figures.plot_q_stats(binned[binned["seed"] == 0], ["husky_B"])
+    assert len(fig.axes[0].get_legend().get_texts()) == 1
+    plt.close(fig)

@@ -1,5 +1,7 @@
 """td3_skid_steer's test episodes: saved agents as policies, the episode loop with its
-per-episode measurements, every run's test table and ``roughnav evaluate td3_skid_steer``.
+per-episode measurements, every run's test episodes (:func:`evaluate_episodes`, one row per
+episode, what the verdicts' two-level CIs resample) and their per-seed table
+(:func:`per_seed_metrics`), and ``roughnav evaluate td3_skid_steer``.
 """
 
 from __future__ import annotations
@@ -170,14 +172,23 @@ def evaluate_cli(
             "episodes_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
 
 
-def _evaluate_task(task: tuple[Any, ...]) -> dict[str, Any]:
+PAUSE_EXCESS_S = 1.0
+"""A successful test episode pauses near the goal when it spends more than this (s) within
+1 m of the goal beyond a straight drive's time there (the pauses_near_goal rule)."""
+RUN_KEYS = ("variant", "seed", "world")
+"""The columns that name a test run in :func:`evaluate_episodes` and :func:`per_seed_metrics`."""
+
+
+def _evaluate_task(task: tuple[Any, ...]) -> pd.DataFrame:
     variant, seed, robot, world, path, n, eval_seed, hz, sigma = task
     table = run_episodes(Td3Policy.load(path), world, robot, n, eval_seed, hz, sigma)
-    return {"variant": variant, "seed": seed, "world": world, **episode_metrics(table)}
+    table.attrs.clear()  # the trajectories stay in the worker: only the rows come back
+    return table.assign(variant=variant, seed=seed, world=world)[[*RUN_KEYS, *table.columns]]
 
 
-def evaluate_runs(config: Td3SkidSteerConfig, specs: list[RunSpec]) -> pd.DataFrame:
-    """Per (variant, seed, world): test metrics over ``config.eval_episodes`` episodes.
+def evaluate_episodes(config: Td3SkidSteerConfig, specs: list[RunSpec]) -> pd.DataFrame:
+    """Every test episode of every run, one row each: ``variant``, ``seed``, ``world`` and the
+    columns of :func:`run_episodes`, over ``config.eval_episodes`` episodes per agent and world.
 
     Every Husky agent is tested in all three environments (the paper tests the one trained
     in B); other robots in B only. Evaluation seeds are disjoint from training seeds
@@ -193,7 +204,50 @@ def evaluate_runs(config: Td3SkidSteerConfig, specs: list[RunSpec]) -> pd.DataFr
             tasks.append((spec.variant, spec.seed, robot, world, spec.run_dir / MODEL_FILE,
                           config.eval_episodes, EVAL_SEED_OFFSET + spec.seed, config.physics_hz,
                           (config.goal_sigma_start, config.goal_sigma_end)))  # fmt: skip
-    return pd.DataFrame(parallel_map(_evaluate_task, tasks, desc="testing"))
+    return pd.concat(parallel_map(_evaluate_task, tasks, desc="testing"), ignore_index=True)
+
+
+def per_seed_metrics(episodes: pd.DataFrame) -> pd.DataFrame:
+    """Per (variant, seed, world) of :func:`evaluate_episodes`' table, in its order: the
+    metrics of :func:`episode_metrics` over that run's episodes."""
+    return pd.DataFrame(
+        [
+            {**dict(zip(RUN_KEYS, key, strict=True)), **episode_metrics(group)}
+            for key, group in episodes.groupby(list(RUN_KEYS), sort=False)
+        ]
+    )
+
+
+def episode_outcomes(episodes: pd.DataFrame) -> pd.DataFrame:
+    """The test episodes with 0/1 columns ``success``, ``collision`` and ``timeout`` from
+    ``outcome``, and ``paused``: on a success 1 when its ``near_goal_excess_s`` exceeds
+    :data:`PAUSE_EXCESS_S`, else 0; NaN on the other episodes."""
+    out = episodes.copy()
+    for outcome in ("success", "collision", "timeout"):
+        out[outcome] = (out["outcome"] == outcome).astype(float)
+    paused = (out["near_goal_excess_s"] > PAUSE_EXCESS_S).astype(float)
+    out["paused"] = paused.where(out["outcome"] == "success")
+    return out
+
+
+def claim_inputs_per_seed(outcomes: pd.DataFrame) -> pd.DataFrame:
+    """Per (variant, seed, world) of :func:`episode_outcomes`: test episodes, the success,
+    collision and time-out rates, the successes and the share of them that pause."""
+    g = outcomes.groupby(["variant", "seed", "world"], sort=False)
+    return g.agg(
+        episodes=("outcome", "size"),
+        success=("success", "mean"),
+        collision=("collision", "mean"),
+        timeout=("timeout", "mean"),
+        successes=("success", "sum"),
+        pause_share=("paused", "mean"),
+    ).reset_index()
+
+
+def evaluate_runs(config: Td3SkidSteerConfig, specs: list[RunSpec]) -> pd.DataFrame:
+    """Per (variant, seed, world): test metrics over ``config.eval_episodes`` episodes (the
+    per-seed table of :func:`evaluate_episodes`)."""
+    return per_seed_metrics(evaluate_episodes(config, specs))
 
 
 def sample_trajectories(

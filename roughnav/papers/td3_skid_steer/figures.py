@@ -11,10 +11,44 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from roughnav.envs.skid_steer import WORLD_LAYOUT_SEEDS, WORLD_SPECS
 from roughnav.plotting import draw_layout, mean_band, save_figure, use_style
 from roughnav.sim.arenas import generate_layout
+
+STEPS = "training step (environment steps)"
+"""The x label of every training curve."""
+Q_LABELS = ("average Q (discounted return)", "maximum Q (discounted return)",
+            "critic loss (mean squared TD error)")  # fmt: skip
+"""The y labels of the Figs. 6-8 analogues."""
+OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "0.5"}
+"""The colour of a test trajectory by its outcome."""
+
+
+def legend_with_band(ax: plt.Axes, table: pd.DataFrame, **kwargs: object) -> None:
+    """The legend of :func:`~roughnav.plotting.mean_band` curves: each line (the mean over
+    seeds) and, where a band is drawn (more than one seed), what the band is."""
+    handles, _ = ax.get_legend_handles_labels()
+    if "seed" in table and table["seed"].nunique() > 1:
+        handles.append(Patch(color="0.5", alpha=0.2, label="shaded: min-max over seeds"))
+    ax.legend(handles=handles, **kwargs)
+
+
+def trajectory_handles() -> list[plt.Artist]:
+    """The legend of :func:`plot_trajectories`: a path per outcome, the start, the goal, the
+    collision point, the obstacles and the walls."""
+    paths = [Line2D([], [], color=c, lw=1.3, label=f"path: {o.replace('timeout', 'time-out')}")
+             for o, c in OUTCOME_COLOURS.items()]  # fmt: skip
+    return [
+        *paths,
+        Line2D([], [], ls="", marker="o", color="0.3", ms=4, label="start (path's colour)"),
+        Line2D([], [], ls="", marker="*", color="k", ms=9, label="goal"),
+        Line2D([], [], ls="", marker="x", color="tab:red", ms=7, mew=2, label="collision"),
+        Patch(color="tab:orange", alpha=0.8, label="obstacle"),
+        Line2D([], [], color="0.3", lw=2, label="wall"),
+    ]
 
 
 def plot_q_stats(binned: pd.DataFrame, variants: list[str]) -> plt.Figure:
@@ -24,11 +58,11 @@ def plot_q_stats(binned: pd.DataFrame, variants: list[str]) -> plt.Figure:
     for row, variant in zip(axes, variants, strict=True):
         part = binned[binned["variant"] == variant]
         columns = ("q_avg", "q_max", "loss")
-        labels = ("average Q", "maximum Q", "critic loss")
+        labels = Q_LABELS
         for ax, col, label in zip(row, columns, labels, strict=True):
-            mean_band(ax, part, "timestep", col, label=variant)
-            ax.set(xlabel="training step", ylabel=label, title=f"{variant}: {label}")
-    axes[0][0].legend()
+            mean_band(ax, part, "timestep", col, label=f"{variant}: mean over seeds")
+            ax.set(xlabel=STEPS, ylabel=label, title=f"{variant}: {label.split(' (')[0]}")
+        legend_with_band(row[0], part, fontsize=8)
     return fig
 
 
@@ -46,19 +80,20 @@ def plot_robot_comparison(curves: pd.DataFrame, binned_q: pd.DataFrame) -> plt.F
         mean_band(axes[1], part, "timestep", "return", label=label)
         mean_band(axes[2], binned_q[binned_q["variant"] == variant], "timestep", "q_avg",
                   label=label)  # fmt: skip
-    axes[0].set(ylabel="success rate of training episodes", ylim=(0, 1))
-    axes[1].set(ylabel="episode return")
-    axes[2].set(ylabel="average Q")
+    axes[0].set(ylabel="success rate of training episodes (fraction)", ylim=(0, 1))
+    axes[1].set(ylabel="episode return (eq. 11 reward, summed)")
+    axes[2].set(ylabel="average Q (discounted return)")
     for ax in axes:
-        ax.set_xlabel("training step")
-    axes[0].legend(fontsize=8)
+        ax.set_xlabel(STEPS)
+    legend_with_band(axes[0], curves, fontsize=8)
     return fig
 
 
 def plot_trajectories(runs: dict[str, pd.DataFrame]) -> plt.Figure:
     """Figs. 9-11 analogue: test trajectories top-down in A, B and C (green: reached, red:
-    collision, grey: time-out); circles start, stars goals."""
-    colours = {"success": "tab:green", "collision": "tab:red", "timeout": "0.5"}
+    collision, grey: time-out); circles start, stars goals, crosses where a collision ended
+    the episode; one legend for the figure."""
+    colours = OUTCOME_COLOURS
     fig, axes = plt.subplots(1, len(runs), figsize=(5.2 * len(runs), 5.4))
     for ax, (world, table) in zip(np.atleast_1d(axes), runs.items(), strict=True):
         layout = generate_layout(
@@ -71,10 +106,14 @@ def plot_trajectories(runs: dict[str, pd.DataFrame]) -> plt.Figure:
             ax.plot(xy[:, 0], xy[:, 1], color=colours[outcome], lw=1.3)
             ax.plot(*xy[0], "o", color=colours[outcome], ms=4)
             ax.plot(*goal, "*", color="k", ms=9)
+            if outcome == "collision":
+                ax.plot(*xy[-1], "x", color="tab:red", ms=7, mew=2)
         counts = table["outcome"].value_counts().to_dict()
         tally = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
         size = f"{layout.size_x:g} x {layout.size_y:g} m"
         ax.set_title(f"environment {world} ({size}): {tally}", fontsize=9)
+    fig.legend(handles=trajectory_handles(), loc="upper center", ncol=4, fontsize=8,
+               bbox_to_anchor=(0.5, 0.02))  # fmt: skip
     return fig
 
 
@@ -86,7 +125,8 @@ def plot_near_goal(per_episode: pd.DataFrame) -> plt.Figure:
     for world, g in ok.groupby("world"):
         ax.hist(g["near_goal_s"], bins=30, alpha=0.5, label=f"environment {world} (n={len(g)})")
     ax.axvline(0.5, color="k", ls="--", lw=1, label="straight drive at 1 m/s (0.5 s)")
-    ax.set(xlabel="time within 1 m of the goal before arriving (s)", ylabel="episodes")
+    ax.set(xlabel="time within 1 m of the goal before arriving (s)",
+           ylabel="successful test episodes (count)")  # fmt: skip
     ax.legend(fontsize=8)
     return fig
 
@@ -99,10 +139,10 @@ def plot_env_sweep(merged: pd.DataFrame) -> plt.Figure:
     for world, g in curves.groupby("world", sort=True):
         for ax, metric in zip(axes, ("q_avg", "q_max", "loss"), strict=True):
             part = g[g["metric"] == metric].rename(columns={"value": metric})
-            mean_band(ax, part, "timestep", metric, label=f"trained in {world}")
-    for ax, label in zip(axes, ("average Q", "maximum Q", "critic loss"), strict=True):
-        ax.set(xlabel="training step", ylabel=label, title=f"environment sweep: {label}")
-    axes[0].legend(fontsize=8)
+            mean_band(ax, part, "timestep", metric, label=f"trained in {world}: mean over seeds")
+    for ax, label in zip(axes, Q_LABELS, strict=True):
+        ax.set(xlabel=STEPS, ylabel=label, title=f"environment sweep: {label.split(' (')[0]}")
+    legend_with_band(axes[0], curves, fontsize=8)
     return fig
 
 
