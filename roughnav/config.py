@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import types
 import typing
 from collections.abc import Mapping
@@ -40,6 +41,69 @@ class ParameterError(ValueError):
         super().__init__(f"{parameter}: {message}")
 
 
+@dataclass(frozen=True)
+class Bounds:
+    """The valid range of a numeric field (of each item, for a tuple field), and how few items
+    a tuple field may have. ``None`` leaves that side open; NaN and infinities never pass."""
+
+    at_least: float | None = None
+    above: float | None = None
+    at_most: float | None = None
+    below: float | None = None
+    min_items: int = 1
+
+    @property
+    def declared(self) -> bool:
+        """Whether any side of the range is stated."""
+        return any(v is not None for v in (self.at_least, self.above, self.at_most, self.below))
+
+    def __str__(self) -> str:
+        def number(x: float) -> str:
+            return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+        low = (
+            f"[{number(self.at_least)}"
+            if self.at_least is not None
+            else f"({number(self.above)}"
+            if self.above is not None
+            else "(-inf"
+        )
+        high = (
+            f"{number(self.at_most)}]"
+            if self.at_most is not None
+            else f"{number(self.below)})"
+            if self.below is not None
+            else "inf)"
+        )
+        return f"{low}, {high}"
+
+    def check(self, name: str, value: float) -> None:
+        """Raise :class:`ParameterError` unless ``value`` lies in the range."""
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ParameterError(name, f"must be a finite number, got {value!r}")
+        ok = (
+            (self.at_least is None or value >= self.at_least)
+            and (self.above is None or value > self.above)
+            and (self.at_most is None or value <= self.at_most)
+            and (self.below is None or value < self.below)
+        )
+        if not ok:
+            raise ParameterError(name, f"must be {self.words()}, got {value!r}")
+
+    def words(self) -> str:
+        """The range as a phrase: "a positive number", "in [0, 1)", ..."""
+        sides = (self.at_least, self.above, self.at_most, self.below)
+        if sides == (None, 0, None, None):
+            return "a positive number"
+        if sides == (0, None, None, None):
+            return "a non-negative number"
+        return f"in {self}"
+
+
+POSITIVE = Bounds(above=0)
+"""What a budget field is unless it says otherwise: a positive number (each item positive)."""
+
+
 def param(
     default: Any,
     help: str,
@@ -47,8 +111,19 @@ def param(
     *,
     budget: bool = False,
     choices: tuple[Any, ...] | None = None,
+    at_least: float | None = None,
+    above: float | None = None,
+    at_most: float | None = None,
+    below: float | None = None,
+    min_items: int = 1,
 ) -> Any:
-    """Declare a config field with its description and its source in the paper.
+    """Declare a config field with its description, its source in the paper and its valid
+    values, checked before any work starts.
+
+    Every field says what it accepts: numbers (and the items of a tuple of numbers) a range,
+    through ``at_least`` / ``above`` (the low side, closed / open) and ``at_most`` / ``below``
+    (the high side); strings (and the items of a tuple of strings) their ``choices``. A budget
+    field without a range must be positive. Tuples need ``min_items`` items (default 1).
 
     Args:
         default: the paper's value (the ``paper`` profile).
@@ -58,10 +133,28 @@ def param(
         budget: whether profiles may change it (steps, episodes, seeds, evaluation size).
         choices: the allowed values, if the field is categorical.
     """
-    metadata = {"help": help, "source": source, "budget": budget, "choices": choices}
+    bounds = Bounds(at_least, above, at_most, below, min_items)
+    if budget and not bounds.declared:
+        bounds = dataclasses.replace(POSITIVE, min_items=min_items)
+    metadata = {
+        "help": help,
+        "source": source,
+        "budget": budget,
+        "choices": choices,
+        "bounds": bounds,
+    }
     if isinstance(default, list | dict | set):
         raise TypeError("use tuples or frozen values for config defaults")
     return dataclasses.field(default=default, metadata=metadata)
+
+
+def valid_values(f: dataclasses.Field[Any]) -> str:
+    """What field ``f`` accepts, in words: its choices or its range ("" where it says none)."""
+    choices = f.metadata.get("choices")
+    if choices is not None:
+        return _list(choices)
+    bounds = f.metadata.get("bounds")
+    return str(bounds) if bounds is not None and bounds.declared else ""
 
 
 DEVICES: tuple[str, ...] = ("auto", "cpu", "cuda")
@@ -76,6 +169,10 @@ def device_param() -> Any:
         "our choice",
         choices=DEVICES,
     )
+
+
+SEED_BOUNDS = {"at_least": 0, "below": 2**32}
+"""A training seed: what numpy's and torch's generators accept."""
 
 
 def _coerce(name: str, annotation: Any, value: Any) -> Any:
@@ -109,10 +206,15 @@ def _coerce(name: str, annotation: Any, value: Any) -> Any:
     if annotation is int:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ParameterError(name, f"expected an integer, got {value!r}")
-        if int(value) != value:
+        if (isinstance(value, float) and not math.isfinite(value)) or int(value) != value:
             raise ParameterError(name, f"expected an integer, got {value!r}")
         return int(value)
     if annotation is float:
+        if isinstance(value, str):  # YAML 1.1 reads 1e-3 (no dot) as a string
+            try:
+                value = float(value)
+            except ValueError:
+                raise ParameterError(name, f"expected a number, got {value!r}") from None
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ParameterError(name, f"expected a number, got {value!r}")
         return float(value)
@@ -137,6 +239,7 @@ class PaperConfig:
         "independent training seeds; every table aggregates over them",
         "unstated in most papers; five seeds as rliable recommends as a minimum",
         budget=True,
+        **SEED_BOUNDS,
     )
 
     PROFILES: ClassVar[Mapping[str, Mapping[str, Any]]] = {"smoke": {}, "quick": {}, "paper": {}}
@@ -164,6 +267,7 @@ class PaperConfig:
                 "help": f.metadata.get("help", ""),
                 "source": f.metadata.get("source", ""),
                 "budget": bool(f.metadata.get("budget")),
+                "valid": valid_values(f),
             }
             for f in dataclasses.fields(cls)
         ]
@@ -197,30 +301,20 @@ class PaperConfig:
         """Fail fast on a bad value, naming the parameter and the allowed values."""
         hints = typing.get_type_hints(type(self))
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            object.__setattr__(self, f.name, _coerce(f.name, hints[f.name], value))
-            value = getattr(self, f.name)
-            choices = f.metadata.get("choices")
-            if choices is not None and value not in choices:
-                raise ParameterError(f.name, f"{value!r} not allowed; allowed: {_list(choices)}")
-            if f.metadata.get("budget") and isinstance(value, int | float):
-                if isinstance(value, bool) or value <= 0:
-                    raise ParameterError(f.name, f"must be a positive number, got {value!r}")
-        if not self.seeds:
-            raise ParameterError("seeds", "at least one seed is required")
-        if any(s < 0 for s in self.seeds):
-            raise ParameterError("seeds", f"seeds must be non-negative integers, got {self.seeds}")
+            value = _coerce(f.name, hints[f.name], getattr(self, f.name))
+            object.__setattr__(self, f.name, value)
+            check_field(f, value)
         if len(set(self.seeds)) != len(self.seeds):
             raise ParameterError("seeds", f"seeds must be distinct, got {self.seeds}")
 
     def table(self) -> pd.DataFrame:
-        """This configuration as the table a notebook shows: name, value, help, source, and
-        whether profiles may change it."""
+        """This configuration as the table a notebook shows: name, value, the values it
+        accepts, help, source, and whether profiles may change it."""
         import pandas as pd  # heavy: only here, so that importing a config stays cheap
 
         values = [getattr(self, name) for name in self.field_names()]
         return pd.DataFrame(self.describe()).assign(value=values)[
-            ["name", "value", "help", "source", "budget"]
+            ["name", "value", "valid", "help", "source", "budget"]
         ]
 
     def to_dict(self) -> dict[str, Any]:
@@ -228,6 +322,22 @@ class PaperConfig:
         return {
             k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()
         }
+
+
+def check_field(f: dataclasses.Field[Any], value: Any) -> None:
+    """Raise :class:`ParameterError` unless ``value`` is one field ``f`` accepts: one of its
+    choices, inside its range, and (for a tuple) with enough items that all pass."""
+    items = value if isinstance(value, tuple) else (value,)
+    bounds: Bounds | None = f.metadata.get("bounds")
+    if isinstance(value, tuple) and bounds is not None and len(value) < bounds.min_items:
+        count = "one item" if bounds.min_items == 1 else f"{bounds.min_items} items"
+        raise ParameterError(f.name, f"needs at least {count}, got {value!r}")
+    choices = f.metadata.get("choices")
+    for item in items:
+        if choices is not None and item not in choices:
+            raise ParameterError(f.name, f"{item!r} not allowed; allowed: {_list(choices)}")
+        if isinstance(item, int | float) and not isinstance(item, bool) and bounds is not None:
+            bounds.check(f.name, item)
 
 
 @dataclass(frozen=True)

@@ -21,19 +21,17 @@ of each worker (a sweep sets them so that its points do not oversubscribe the CP
 
 from __future__ import annotations
 
-import ctypes
 import hashlib
 import importlib
 import json
 import multiprocessing as mp
 import os
 import shutil
-import signal
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +40,15 @@ import torch
 from tqdm.auto import tqdm
 
 from roughnav.config import TrainParams, params_from_json, params_to_json
-from roughnav.paths import AGENTS_DIR, EPISODES_FILE, MODEL_FILE, PACKAGE_DIR, TRAIN_RECORD
+from roughnav.paths import (
+    AGENTS_DIR,
+    EPISODES_FILE,
+    MODEL_FILE,
+    PACKAGE_DIR,
+    REUSE_ENV,
+    TRAIN_RECORD,
+)
+from roughnav.processes import die_with_parent
 from roughnav.records import remove_stale_temporaries, sha256_file
 
 EVAL_SEED_OFFSET = 10_000
@@ -140,25 +146,36 @@ class RunSpec:
     def is_done(self) -> bool:
         """Whether the folder holds this spec's artifacts, made by the code as it is now from
         the runs it needs as they are now."""
+        return self.stale_reason() is None
+
+    def stale_reason(self) -> str | None:
+        """Why this run must be trained (again), in a few words; None where it is done.
+        ``"damaged: ..."`` marks artifacts that are not the files their training recorded."""
         record = self.record()
-        if record is None or record.get("spec_hash") != self.spec_hash():
-            return False
+        if record is None:
+            return "not trained"
+        if record.get("spec_hash") != self.spec_hash():
+            return "parameters changed"
         digests = record.get("artifacts")
         if not isinstance(digests, dict) or set(digests) != set(self.artifacts):
-            return False
-        if any(sha256_file(self.run_dir / name) != d for name, d in digests.items()):
-            return False
+            return "artifacts changed"
+        for name, digest in digests.items():
+            path = self.run_dir / name
+            if not path.exists():
+                return f"damaged: {name} is missing"
+            if sha256_file(path) != digest:
+                return f"damaged: {name} is not the file its training wrote (truncated or replaced)"
         code = record.get("code")
         if not (isinstance(code, dict) and code and code == code_digests(code)):
-            return False
+            return "code changed"
         inputs = record.get("needs", {})
         for need in self.needs:
             upstream = need.record()
             if not need.is_done() or upstream is None:
-                return False
+                return f"{need.key} retrained"
             if inputs.get(need.key, {}).get("artifacts") != upstream["artifacts"]:
-                return False
-        return True
+                return f"{need.key} retrained"
+        return None
 
 
 __all__ = [
@@ -218,23 +235,13 @@ def resolve_callable(target: str) -> Callable[..., Any]:
     return getattr(importlib.import_module(module), name)
 
 
-def _die_with_parent() -> None:
-    """Ask Linux to SIGTERM this worker when its parent dies (a killed notebook or sweep must
-    not leave orphaned trainers holding the CPUs); a no-op elsewhere."""
-    if sys.platform.startswith("linux"):
-        try:
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-        except OSError:
-            pass
-
-
 _COUNTER: Any = None
 
 
 def _init_worker(counter: Any) -> None:
     global _COUNTER
     _COUNTER = counter
-    _die_with_parent()
+    die_with_parent()
     torch.set_num_threads(int(os.environ.get("ROUGHNAV_TORCH_THREADS", "1")))
 
 
@@ -310,10 +317,39 @@ def run_all(
     ordered = _stages(specs)
     for spec in ordered:
         remove_stale_temporaries(spec.run_dir.parent, (f".{spec.run_dir.name}.tmp-*",))
-    todo = [s for s in ordered if not s.is_done()]
+    donor = os.environ.get(REUSE_ENV)
+    todo = []
+    for spec in ordered:
+        reason = spec.stale_reason()
+        if reason is not None and donor and adopt(spec, Path(donor)):
+            reason = None
+        if reason is not None and reason.startswith("damaged"):
+            print(
+                f"{spec.key}: {reason.removeprefix('damaged: ')}; training it again",
+                file=sys.stderr,
+            )
+        if reason is not None:
+            todo.append(spec)
     if todo:
         _schedule(todo, processes, progress)
     return [json.loads((s.run_dir / TRAIN_RECORD).read_text()) for s in specs]
+
+
+def adopt(spec: RunSpec, donor_root: Path) -> bool:
+    """Copy ``spec``'s run from ``donor_root`` (another folder of runs) where it is done there
+    for this spec, this code and inputs; whether the copy is now done in ``spec.root``."""
+    donor = replace(
+        spec, root=donor_root, needs=tuple(replace(n, root=donor_root) for n in spec.needs)
+    )
+    if donor.run_dir.resolve() == spec.run_dir.resolve() or not donor.is_done():
+        return False
+    tmp = spec.run_dir.with_name(f".{spec.run_dir.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    shutil.copytree(donor.run_dir, tmp)
+    if spec.run_dir.exists():
+        shutil.rmtree(spec.run_dir)
+    os.replace(tmp, spec.run_dir)
+    return spec.is_done()
 
 
 def _schedule(todo: list[RunSpec], processes: int, show: bool) -> None:

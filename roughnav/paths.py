@@ -14,6 +14,11 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 
 AGENTS_DIR = "agents"
 """The folder of a results folder that holds its trained runs (``agents/<variant>/seed<k>``)."""
+REUSE_ENV = "ROUGHNAV_REUSE_AGENTS"
+"""Names a folder of trained runs (``<variant>/seed<k>``, like a results folder's agents/)
+that :func:`roughnav.experiment.run_all` copies a run from instead of training it, where the
+run there is done for the same spec, code and inputs: the runner sets it for a sweep point to
+its base folder's agents/, so a point that trains what the base folder has trains nothing."""
 TRAIN_RECORD = "train.json"
 """A run's record: its parameters, spec hash, artifact and source digests, wall time."""
 MODEL_FILE = "model.zip"

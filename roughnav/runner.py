@@ -35,7 +35,14 @@ from typing import IO, Any
 from roughnav import registry
 from roughnav.config import PROFILES, PaperConfig, ParameterError
 from roughnav.devices import resolve_device
-from roughnav.paths import AGENTS_DIR, LOCK_FILE, REPO_ROOT, RESULTS_DIR, TRAIN_RECORD
+from roughnav.paths import (
+    AGENTS_DIR,
+    LOCK_FILE,
+    REPO_ROOT,
+    RESULTS_DIR,
+    REUSE_ENV,
+    TRAIN_RECORD,
+)
 from roughnav.records import (
     RUN_RECORD,
     build_record,
@@ -77,6 +84,14 @@ class Job:
     @property
     def out_dir(self) -> Path:
         return self.folder or self.results_dir / self.paper.paper_id / self.profile
+
+    @property
+    def base_dir(self) -> Path | None:
+        """For a sweep point, the folder of its paper and profile, whose trained agents the
+        point reuses where its runs are the same (``None`` for a plain run)."""
+        if self.folder is None:
+            return None
+        return self.results_dir / self.paper.paper_id / self.profile
 
     @property
     def failed_dir(self) -> Path:
@@ -429,19 +444,46 @@ def agent_records(folder: Path) -> dict[str, str]:
     return {p.relative_to(folder).as_posix(): sha256_file(p) for p in root.rglob(TRAIN_RECORD)}
 
 
-def reused_training(folder: Path, carried: Mapping[str, str]) -> list[float]:
-    """The recorded training time of each agent the run reused: one whose ``train.json`` was
-    carried in from the previous run (``carried``) and is still the same after this one (a
-    retrained agent's record is rewritten, with this run's time)."""
+def reused_training(folder: Path, carried: Mapping[str, set[str]]) -> list[float]:
+    """The recorded training time of each agent the run reused: one whose ``train.json`` is
+    one of those carried in (``carried``: from the folder's previous run, or the base folder's
+    agents a sweep point adopts) and the same after this run (a retrained agent's record is
+    rewritten, with this run's time)."""
     seconds = []
-    for name, digest in carried.items():
+    for name, digests in carried.items():
         path = folder / name
-        if path.is_file() and sha256_file(path) == digest:
+        if path.is_file() and sha256_file(path) in digests:
             try:
                 seconds.append(float(json.loads(path.read_text()).get("wall_seconds") or 0.0))
             except (OSError, ValueError, TypeError):
                 seconds.append(0.0)
     return seconds
+
+
+def carried_records(tmp: Path, base: Path | None) -> dict[str, set[str]]:
+    """The ``train.json`` digests a run may reuse, by path: those in its own folder ``tmp``
+    and, for a sweep point, those of its base folder ``base``."""
+    carried: dict[str, set[str]] = {}
+    for folder in (tmp, base):
+        if folder is not None:
+            for name, digest in agent_records(folder).items():
+                carried.setdefault(name, set()).add(digest)
+    return carried
+
+
+@contextlib.contextmanager
+def reusing(base: Path | None) -> Iterator[None]:
+    """The notebook's kernel (started inside) reuses ``base``'s agents: :data:`REUSE_ENV`
+    set for its duration, removed for a plain run."""
+    before = os.environ.pop(REUSE_ENV, None)
+    if base is not None and (base / REUSABLE).is_dir():
+        os.environ[REUSE_ENV] = str((base / REUSABLE).resolve())
+    try:
+        yield
+    finally:
+        os.environ.pop(REUSE_ENV, None)
+        if before is not None:
+            os.environ[REUSE_ENV] = before
 
 
 def execute(
@@ -468,11 +510,12 @@ def _execute(job: Job, progress: bool, command: list[str], executor: Executor) -
     reusable = job.out_dir / REUSABLE
     if reusable.is_dir():  # trained agents; the notebook reuses those whose spec still matches
         shutil.copytree(reusable, tmp / REUSABLE)
-    carried = agent_records(tmp)
+    carried = carried_records(tmp, job.base_dir)
     fingerprint = job.fingerprint()
     started, t0 = now(), time.perf_counter()
     try:
-        executor(job, tmp, progress)
+        with reusing(job.base_dir):
+            executor(job, tmp, progress)
     except Exception as exc:  # the notebook failed: keep it for inspection, out of the way
         shutil.rmtree(failed, ignore_errors=True)
         os.replace(tmp, failed)

@@ -39,8 +39,6 @@ The local Ray instance of ``--backend ray`` listens on 127.0.0.1 only; a cluster
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
 import dataclasses
 import importlib
 import importlib.util
@@ -49,7 +47,6 @@ import json
 import multiprocessing as mp
 import os
 import re
-import signal
 import sys
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -65,6 +62,7 @@ from tqdm.auto import tqdm
 from roughnav import registry, runner
 from roughnav.config import PROFILES, ParameterError
 from roughnav.paths import MANIFEST, NOTEBOOKS_DIR, RESULTS_DIR, SEED, sweep_folder
+from roughnav.processes import die_with_parent
 from roughnav.records import read_record, write_json_atomic
 
 BACKENDS: tuple[str, ...] = ("local", "ray")
@@ -381,21 +379,7 @@ class Pool:
     cpus_per_point: int
 
 
-PR_SET_PDEATHSIG = 1
 LOOPBACK = "127.0.0.1"
-
-
-def _die_with_parent(parent: int) -> None:
-    """A pool worker's initializer: ask Linux to SIGTERM this worker when the sweep that
-    started it dies (a killed sweep must not leave its points running, nor idle workers under
-    PID 1), and end at once if it has died already. Its papermill kernel polls its parent
-    (ipykernel's parent poller) and ends with it; the kernel's trainers die with the kernel
-    (:func:`roughnav.experiment._die_with_parent`, not imported here: it brings torch)."""
-    if sys.platform.startswith("linux"):
-        with contextlib.suppress(OSError, AttributeError):
-            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-    if os.getppid() != parent:
-        os._exit(1)
 
 
 @contextmanager
@@ -407,7 +391,7 @@ def local_pool(options: Options, points: int) -> Iterator[Pool]:
     executor = ProcessPoolExecutor(
         slots,
         mp_context=mp.get_context("spawn"),
-        initializer=_die_with_parent,
+        initializer=die_with_parent,
         initargs=(os.getpid(),),
     )
     try:

@@ -5,7 +5,7 @@ import dataclasses
 import pytest
 
 from roughnav import registry
-from roughnav.config import PROFILES, ParameterError
+from roughnav.config import PROFILES, ParameterError, valid_values
 
 ALL = list(registry.REGISTRY.values())
 
@@ -27,6 +27,47 @@ def test_every_field_has_description_and_source(paper):
     for row in paper.config.describe():
         assert row["help"].strip(), row["name"]
         assert row["source"].strip(), row["name"]
+
+
+@pytest.mark.parametrize("paper", ALL, ids=lambda p: p.paper_id)
+def test_every_field_declares_its_valid_values(paper):
+    """Issue 22, case 3: numbers (and tuples of them) a range, strings their choices."""
+    for f in dataclasses.fields(paper.config):
+        if f.type == "bool":
+            continue
+        assert valid_values(f), f"{paper.paper_id}.{f.name} declares no range or choices"
+
+
+HOSTILE = [
+    ("batch_size", 0, "must be"),
+    ("learning_rate", -1e-3, "must be in (0, 1]"),
+    ("learning_rate", float("nan"), "must be a finite number"),
+    ("learning_rate", float("inf"), "must be a finite number"),
+    ("buffer_size", 0, "must be"),
+    ("net_arch", (), "needs at least one item"),
+    ("net_arch", (64, 0), "must be"),
+    ("gamma", 1.0, "must be in (0, 1)"),
+    ("train_freq", 0, "must be"),
+    ("seeds", (2**32,), "must be in [0, 4294967296)"),
+    ("seeds", (float("inf"),), "expected an integer"),
+]
+
+
+@pytest.mark.parametrize("paper", ALL, ids=lambda p: p.paper_id)
+@pytest.mark.parametrize(("name", "value", "message"), HOSTILE, ids=lambda x: repr(x)[:20])
+def test_a_value_outside_a_fields_range_is_refused_naming_it(paper, name, value, message):
+    if name not in paper.config.field_names():
+        pytest.skip(f"{paper.paper_id} has no {name}")
+    with pytest.raises(ParameterError) as info:
+        registry.resolve(paper.paper_id, "smoke", overrides={name: value})
+    assert str(info.value).startswith(f"{name}: ") and message in str(info.value)
+
+
+def test_a_tuple_of_choices_checks_each_item():
+    with pytest.raises(ParameterError, match=r"^train_worlds: 'D' not allowed; allowed: A, B"):
+        registry.resolve("td3_skid_steer", "smoke", overrides={"train_worlds": ["B", "D"]})
+    cfg = registry.resolve("td3_skid_steer", "smoke", overrides={"compare_robots": []})
+    assert cfg.compare_robots == ()
 
 
 @pytest.mark.parametrize("paper", ALL, ids=lambda p: p.paper_id)
@@ -86,7 +127,12 @@ def test_overrides_are_coerced_to_the_field_types():
 def test_seeds_are_validated_and_override_the_profile():
     cfg = registry.resolve(PAPER, "smoke", seeds=[3, 4])
     assert cfg.seeds == (3, 4)
-    for bad, msg in (([], "at least one"), ([1, 1], "distinct"), ([-1], "non-negative")):
+    for bad, msg in (
+        ([], "at least one"),
+        ([1, 1], "distinct"),
+        ([-1], r"in \[0, 4294967296\)"),
+        ([2**32], r"in \[0, 4294967296\)"),
+    ):
         with pytest.raises(ParameterError, match=rf"^seeds: .*{msg}"):
             registry.resolve(PAPER, "smoke", seeds=bad)
 

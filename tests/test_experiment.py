@@ -1,6 +1,7 @@
 """experiment: runs with artifacts and stages, cache keys from imported sources, worker
 processes that start their own workers, and workers that die with a killed parent."""
 
+import dataclasses
 import importlib
 import json
 import multiprocessing as mp
@@ -17,7 +18,7 @@ import pytest
 
 from roughnav.config import TrainParams, params_from_json, params_to_json
 from roughnav.experiment import MODEL_FILE, Progress, RunSpec, execute, load_params, run_all
-from roughnav.paths import PACKAGE_DIR
+from roughnav.paths import PACKAGE_DIR, REUSE_ENV, TRAIN_RECORD
 
 TOY = "_toy_house"
 """A throwaway package inside roughnav (only sources under the package are recorded)."""
@@ -168,6 +169,50 @@ def test_a_changed_or_missing_artifact_is_not_done(toy, tmp_path):
     run_all([spec], progress=False)
     spec.artifact(MODEL_FILE).unlink()
     assert not spec.is_done()
+
+
+@pytest.mark.parametrize("damage", ["truncate", "swap"])
+def test_a_damaged_artifact_is_named_in_one_line_and_trained_again(toy, tmp_path, capsys, damage):
+    """Issue 22, case 6: a truncated model, or a valid one swapped in from another run."""
+    _, module = toy
+    spec = _spec(module, tmp_path)
+    other = _spec(module, tmp_path / "other", value=5.0)
+    run_all([spec, other], progress=False)
+    good = spec.artifact(MODEL_FILE).read_text()
+    if damage == "truncate":
+        spec.artifact(MODEL_FILE).write_text(good[: len(good) // 2])
+    else:
+        spec.artifact(MODEL_FILE).write_text(other.artifact(MODEL_FILE).read_text())
+    assert spec.stale_reason().startswith("damaged: model.zip is not the file")
+    capsys.readouterr()
+    run_all([spec], progress=False)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        f"{spec.key}: model.zip is not the file its training wrote (truncated or replaced); "
+        "training it again"
+    ]
+    assert spec.artifact(MODEL_FILE).read_text() == good and spec.is_done()
+    run_all([spec], progress=False)
+    assert capsys.readouterr().err == ""
+
+
+def test_a_run_done_in_the_reuse_folder_is_copied_not_trained(toy, tmp_path, monkeypatch):
+    """A sweep point reuses its base folder's runs (REUSE_ENV): the same spec is copied with
+    its record; another spec, or the same one under changed code, is trained."""
+    folder, module = toy
+    base = _spec(module, tmp_path / "base")
+    run_all([base], progress=False)
+    monkeypatch.setenv(REUSE_ENV, str(tmp_path / "base"))
+    same, other = _spec(module, tmp_path / "point"), _spec(module, tmp_path / "point", 4.0)
+    other = dataclasses.replace(other, variant="other")
+    run_all([same, other], progress=False)
+    assert (same.run_dir / TRAIN_RECORD).read_bytes() == (base.run_dir / TRAIN_RECORD).read_bytes()
+    assert same.is_done() and other.is_done()
+    assert json.loads(other.artifact(MODEL_FILE).read_text()) == {"scaled": 8.0}
+    (folder / "helpers.py").write_text(HELPERS.replace("SCALE = 2", "SCALE = 3"))
+    fresh = _spec(module, tmp_path / "point2")
+    run_all([fresh], progress=False)
+    assert json.loads(fresh.artifact(MODEL_FILE).read_text()) == {"scaled": 3.0}
 
 
 def _pipeline(module, root, value):

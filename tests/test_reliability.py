@@ -7,6 +7,7 @@ import dataclasses
 import importlib.util
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -14,20 +15,19 @@ import tempfile
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar
 
 import nbformat
 import pandas as pd
 import pytest
+from toy_paper import NOTEBOOK_ENV, ToyConfig, ToyPaper
 
 from roughnav import registry, runner, sweep, sweep_merge
 from roughnav.cli import main
-from roughnav.config import PaperConfig, ParameterError, param
+from roughnav.config import ParameterError
 from roughnav.paths import REPO_ROOT
 from roughnav.results import write_metrics
 
 TESTS = Path(__file__).parent
-NOTEBOOK_ENV = "RELIABILITY_NOTEBOOK"
 NOISE = (
     "Kernel is running over TCP without encryption",
     "--- Logging error ---",
@@ -35,36 +35,6 @@ NOISE = (
     "Task was destroyed but it is pending!",
     "KeyboardInterrupt caught in kernel",
 )
-
-
-@dataclasses.dataclass(frozen=True)
-class ToyConfig(PaperConfig):
-    """The config of the toy notebooks: a field to sweep."""
-
-    gamma: float = param(0.99, "discount factor", "test fixture")
-
-    PROFILES: ClassVar[Mapping[str, Mapping[str, Any]]] = {
-        "smoke": {"seeds": (0,)},
-        "quick": {"seeds": (0,)},
-        "paper": {},
-    }
-
-
-@dataclasses.dataclass(frozen=True)
-class ToyPaper(registry.Paper):
-    """A paper whose notebook is ``$RELIABILITY_NOTEBOOK``, else the sweep tests' toy one."""
-
-    @property
-    def notebook(self) -> Path:
-        return Path(os.environ.get(NOTEBOOK_ENV, TESTS / "fixtures" / "sweep_toy.ipynb"))
-
-    @property
-    def pair(self) -> Path:
-        return self.notebook.with_suffix(".py")
-
-    @property
-    def facts_file(self) -> Path:
-        return self.notebook.with_suffix(".yaml")
 
 
 def toy_paper() -> ToyPaper:
@@ -237,6 +207,40 @@ def test_a_value_that_is_not_yaml_is_one_line_naming_it(tmp_path):
     results = tmp_path / "results"
     proc = roughnav_cli("reproduce", "--results-dir", str(results), "-p", "gamma=[1,")
     one_line_error(proc, 2, "gamma: '[1,' is not a value")
+    assert not results.exists()
+
+
+# --- 3. fields that are not budgets: a range or choices, checked before any work ------------
+
+
+@pytest.mark.parametrize(
+    ("value", "needle"),
+    [
+        ("batch_size=0", "batch_size: must be in [1, inf), got 0"),
+        ("learning_rate=-1e-3", "learning_rate: must be in (0, 1]"),
+        ("learning_rate=.nan", "learning_rate: must be a finite number"),
+        ("buffer_size=0", "buffer_size: must be in [1, inf)"),
+        ("net_arch=[]", "net_arch: needs at least one item"),
+        ("train_freq=0", "train_freq: must be in [1, inf)"),
+    ],
+)
+def test_a_value_outside_its_range_is_one_line_and_keeps_the_good_results(tmp_path, value, needle):
+    results = tmp_path / "results"
+    good = results / "dqn_object_search" / "smoke"
+    good.mkdir(parents=True)
+    (good / "metrics.json").write_text('{"goals_ddqn": 56.0}\n')
+    proc = roughnav_cli("reproduce", "--papers", "dqn_object_search", "--profile", "smoke",
+                        "--results-dir", str(results), "-p", value)  # fmt: skip
+    one_line_error(proc, 2, needle)
+    assert sorted(p.name for p in good.iterdir()) == ["metrics.json"]
+    assert (good / "metrics.json").read_text() == '{"goals_ddqn": 56.0}\n'
+
+
+def test_a_seed_outside_what_the_generators_take_is_one_line(tmp_path):
+    results = tmp_path / "results"
+    proc = roughnav_cli("reproduce", "--papers", "dqn_object_search", "--profile", "smoke",
+                        "--results-dir", str(results), "--seeds", str(2**32))  # fmt: skip
+    one_line_error(proc, 2, "seeds: must be in [0, 4294967296), got 4294967296")
     assert not results.exists()
 
 
@@ -552,6 +556,28 @@ def test_from_scratch_seconds_add_the_training_of_every_agent_reused(job):
     third = json.loads((job.out_dir / "run.json").read_text())
     assert third["reused_agents"] == 2  # seed1 and seed2
     assert third["from_scratch_seconds"] == pytest.approx(third["wall_seconds"] + 47.0, abs=0.02)
+
+
+def test_a_sweep_point_reuses_its_base_folders_agents_and_counts_their_time(job):
+    """The kernel of a sweep point sees REUSE_ENV naming the base folder's agents/ (a plain
+    run does not); an agent it adopts from there (its train.json the base's) counts as reused."""
+    quiet([job], executor=fake_executor([], agents=[("a/seed0", 100.0), ("a/seed1", 40.0)]))
+    point = dataclasses.replace(job, folder=job.out_dir / "sweeps" / "s" / "p", sweep={"name": "s"})
+    seen = []
+
+    def adopting(job, out_dir, progress):
+        seen.append(os.environ.get(runner.REUSE_ENV))
+        shutil.copytree(Path(seen[-1]) / "a" / "seed0", out_dir / "agents" / "a" / "seed0")
+        fake_executor([], agents=[("a/seed1", 9.0)])(job, out_dir, progress)  # trained anew
+
+    quiet([point], executor=adopting)
+    assert seen == [str((job.out_dir / "agents").resolve())]
+    record = json.loads((point.out_dir / "run.json").read_text())
+    assert record["reused_agents"] == 1
+    assert record["from_scratch_seconds"] == pytest.approx(record["wall_seconds"] + 100.0, abs=0.02)
+    quiet([job], executor=lambda job, out, progress: seen.append(os.environ.get(runner.REUSE_ENV))
+          or fake_executor([])(job, out, progress), force=True)  # fmt: skip
+    assert seen[-1] is None
 
 
 def test_a_notebook_runs_in_its_folder_with_portable_paths_and_a_quiet_console(

@@ -7,54 +7,20 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar
 
 import pandas as pd
 import pytest
+from toy_paper import ToyConfig, ToyPaper
 
 from roughnav import registry, runner, sweep, sweep_merge
 from roughnav.cli import main
-from roughnav.config import PaperConfig, ParameterError, param
+from roughnav.config import ParameterError
 from roughnav.evaluation import aggregate
 from roughnav.papers.dqn_object_search import analysis as dqn_analysis
 from roughnav.results import write_metrics
 
-FIXTURES = Path(__file__).parent / "fixtures"
 CALLS = "SWEEP_TEST_CALLS"
-
-
-@dataclasses.dataclass(frozen=True)
-class ToyConfig(PaperConfig):
-    """The config of the toy notebook: two fields to sweep."""
-
-    gamma: float = param(0.99, "discount factor", "test fixture")
-    explode: bool = param(False, "make the notebook's second code cell raise", "test fixture")
-    label: str = param("a", "a free-form label", "test fixture")
-
-    PROFILES: ClassVar[Mapping[str, Mapping[str, Any]]] = {
-        "smoke": {"seeds": (0,)},
-        "quick": {"seeds": (0,)},
-        "paper": {},
-    }
-
-
-@dataclasses.dataclass(frozen=True)
-class ToyPaper(registry.Paper):
-    """A paper whose notebook is the fixture: it writes metrics.json in about a second."""
-
-    @property
-    def notebook(self) -> Path:
-        return FIXTURES / "sweep_toy.ipynb"
-
-    @property
-    def pair(self) -> Path:
-        return FIXTURES / "sweep_toy.py"
-
-    @property
-    def facts_file(self) -> Path:
-        return FIXTURES / "sweep_toy.yaml"
 
 
 @pytest.fixture

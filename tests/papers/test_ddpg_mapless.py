@@ -153,10 +153,10 @@ def test_training_saves_model_and_episode_log(tiny_agent):
 
 def test_evaluation_counts_every_target_once(tiny_agent):
     model_path, *_ = tiny_agent
-    metrics = ev.evaluate(model_path, "unseen1", n_targets=7, seed=3)
+    metrics = ev.target_metrics(ev.drive(model_path, "unseen1", n_targets=7, seed=3))
     assert metrics["targets"] == 7
     assert metrics["success"] + metrics["collision"] + metrics["timeout"] == pytest.approx(1.0)
-    again = ev.evaluate(model_path, "unseen1", n_targets=7, seed=3)
+    again = ev.target_metrics(ev.drive(model_path, "unseen1", n_targets=7, seed=3))
     assert again == pytest.approx(metrics, nan_ok=True)
 
 

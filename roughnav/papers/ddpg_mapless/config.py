@@ -12,7 +12,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from roughnav.config import Paper, PaperConfig, ParameterError, TrainParams, device_param, param
+from roughnav.config import (
+    SEED_BOUNDS,
+    Paper,
+    PaperConfig,
+    ParameterError,
+    TrainParams,
+    device_param,
+    param,
+)
 
 PAPER_ID = "ddpg_mapless"
 VARIANTS = ("curriculum", "scratch")
@@ -34,6 +42,7 @@ class DdpgMaplessConfig(PaperConfig):
         "independent training seeds",
         "unstated in the paper (no seed or trial count); five as rliable recommends",
         budget=True,
+        **SEED_BOUNDS,
     )
     steps_stage_a: int = param(
         100_000,
@@ -60,13 +69,17 @@ class DdpgMaplessConfig(PaperConfig):
         "code; quick raises it to 1e-3 (SB3's default) to learn in a 5x shorter run, a stated "
         "deviation",
         budget=True,
+        above=0,
+        at_most=1,
     )
-    gamma: float = param(0.99, "discount factor", "code")
+    gamma: float = param(0.99, "discount factor", "code", above=0, below=1)
     tau: float = param(
         0.001,
         "soft target-update rate",
         "code; quick uses 0.005 (SB3's default) with the shorter run, a stated deviation",
         budget=True,
+        above=0,
+        at_most=1,
     )
     batch_size: int = param(
         64,
@@ -82,36 +95,50 @@ class DdpgMaplessConfig(PaperConfig):
         "deviation (the learner, not the simulator, sets the pace on this CPU)",
         budget=True,
     )
-    buffer_size: int = param(100_000, "replay buffer capacity", "code")
+    buffer_size: int = param(100_000, "replay buffer capacity", "code", at_least=1)
     learning_starts: int = param(
-        1000, "random-policy steps before learning", "unstated; our choice (SB3 default 100)"
+        1000,
+        "random-policy steps before learning",
+        "unstated; our choice (SB3 default 100)",
+        at_least=0,
     )
     noise_sigma_start: float = param(
         1.0,
         "exploration noise std at the start (normalised action units)",
         "code: var = 1; quick starts at 0.5, a stated deviation",
         budget=True,
+        above=0,
+        at_most=2,
     )
     noise_sigma_end: float = param(
         0.1,
         "exploration noise std at the end of training",
         "code: x0.9999 every 5 steps after 50k steps, 0.135 at 150k",
+        above=0,
+        at_most=2,
     )
     noise_hold_fraction: float = param(
-        1 / 3, "share of training before the noise starts to decay", "code: 50k of 150k steps"
+        1 / 3,
+        "share of training before the noise starts to decay",
+        "code: 50k of 150k steps",
+        at_least=0,
+        below=1,
     )
     arrive_distance: float = param(
-        0.2, "c_d, the target radius while training (m)", "code: training threshold"
+        0.2, "c_d, the target radius while training (m)", "code: training threshold", above=0
     )
     eval_arrive_distance: float = param(
         0.5,
         "the target radius when evaluating (m)",
         "code: environment.py sets threshold_arrive = 0.5 when not training",
+        above=0,
     )
     test_min_speed: float = param(
         0.05,
         "floor on the linear command in the extra 'authors' test mode' evaluation (m/s)",
         "code: ddpg_stage_1.py testing mode raises a[0] below 0.1 to 0.1; the env halves it",
+        at_least=0,
+        below=0.5,
     )
     speed_floor: str = param(
         "test",
@@ -160,7 +187,7 @@ class DdpgMaplessConfig(PaperConfig):
             "stage_b_world": "b_random",
         },
         "quick": {
-            "seeds": (0, 1),
+            "seeds": (0, 1, 2),
             "steps_stage_a": 20_000,
             "steps_stage_b": 140_000,
             "net_arch": (64, 64),
@@ -178,14 +205,8 @@ class DdpgMaplessConfig(PaperConfig):
 
     def validate(self) -> None:
         super().validate()
-        if not 0.0 <= self.noise_hold_fraction < 1.0:
-            raise ParameterError("noise_hold_fraction", "must be in [0, 1)")
-        if not 0.0 < self.noise_sigma_end <= self.noise_sigma_start:
+        if not self.noise_sigma_end <= self.noise_sigma_start:
             raise ParameterError("noise_sigma_end", "must be in (0, noise_sigma_start]")
-        if not 0.0 < self.gamma < 1.0:
-            raise ParameterError("gamma", "must be in (0, 1)")
-        if not 0.0 <= self.test_min_speed < 0.5:
-            raise ParameterError("test_min_speed", "must be in [0, 0.5) m/s (the speed limit)")
 
     @property
     def robot_min_speed(self) -> float:

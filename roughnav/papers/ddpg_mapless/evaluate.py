@@ -210,25 +210,6 @@ def drive(
         env.close()
 
 
-def evaluate(
-    model_path: Path,
-    world: str,
-    n_targets: int,
-    seed: int,
-    arrive_distance: float = 0.5,
-    max_steps_per_target: int = MAX_STEPS_PER_TARGET,
-    min_speed: float = 0.0,
-    robot_min_speed: float = 0.0,
-) -> dict[str, float]:
-    """Metrics of a saved agent on ``world`` over ``n_targets`` fresh targets (``seed``);
-    ``min_speed`` and ``robot_min_speed`` as in :func:`drive`."""
-    table = drive(
-        model_path, world, n_targets, seed, arrive_distance, max_steps_per_target, min_speed,
-        robot_min_speed,
-    )  # fmt: skip
-    return target_metrics(table)
-
-
 def evaluate_cli(
     profile: str, env: str, episodes: int, seed: int, agent: str | None = None
 ) -> dict[str, Any]:
@@ -243,8 +224,8 @@ def evaluate_cli(
             floor = trained_min_speed(run)
         except (FileNotFoundError, ValueError) as exc:  # no train.json, or an older record
             raise ParameterError("profile", str(exc)) from exc
-        per_seed[run.name] = evaluate(run / MODEL_FILE, env, episodes, seed,
-                                      robot_min_speed=floor)  # fmt: skip
+        table = drive(run / MODEL_FILE, env, episodes, seed, robot_min_speed=floor)
+        per_seed[run.name] = target_metrics(table)
     return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
             "targets_per_seed": episodes, "seed": seed, "per_seed": per_seed}  # fmt: skip
 

@@ -17,7 +17,7 @@ import pandas as pd
 import roughnav  # noqa: F401  (registers the envs)
 from roughnav.agents.ddpg import LeanDDPG
 from roughnav.agents.noise import DecayingGaussianNoise
-from roughnav.agents.training import EpisodeLogger, finish_run
+from roughnav.agents.training import EpisodeLogger, actor_critic_kwargs, finish_run
 from roughnav.devices import resolve_device
 from roughnav.experiment import Progress, RunSpec
 from roughnav.papers.ddpg_mapless.config import VARIANTS, DdpgMaplessConfig, DdpgMaplessParams
@@ -99,10 +99,7 @@ def make_agent(
         tau=p.tau,
         gamma=p.gamma,
         action_noise=noise,
-        policy_kwargs={
-            "net_arch": {"pi": list(p.net_arch), "qf": list(p.net_arch)},
-            "optimizer_kwargs": {"fused": True},  # one kernel per update (faster on CPU)
-        },
+        policy_kwargs=actor_critic_kwargs(p.net_arch),
         seed=seed,
         device=resolve_device(p.device),
     )

@@ -11,7 +11,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from roughnav.config import Paper, PaperConfig, ParameterError, TrainParams, device_param, param
+from roughnav.config import (
+    SEED_BOUNDS,
+    Paper,
+    PaperConfig,
+    ParameterError,
+    TrainParams,
+    device_param,
+    param,
+)
 
 PAPER_ID = "dqn_object_search"
 AGENTS = ("dqn", "ddqn")
@@ -32,31 +40,43 @@ class DqnObjectSearchConfig(PaperConfig):
         "independent training seeds, each training both agents",
         "unstated in the paper (one run per agent); five as rliable recommends",
         budget=True,
+        **SEED_BOUNDS,
     )
     total_steps: int = param(150_000, "training steps per agent", "Table 2", budget=True)
-    gamma: float = param(0.99, "discount factor", "Table 2; Figs. 14/17 sweep it")
-    learning_rate: float = param(5e-4, "Adam learning rate", "Table 2")
-    buffer_size: int = param(1_000_000, "replay buffer capacity", "Table 2")
-    batch_size: int = param(64, "minibatch size", "Table 2")
-    exploration_initial_eps: float = param(1.0, "initial epsilon", "Table 2")
-    exploration_final_eps: float = param(0.02, "final epsilon", "Table 2")
+    gamma: float = param(0.99, "discount factor", "Table 2; Figs. 14/17 sweep it", above=0, below=1)
+    learning_rate: float = param(5e-4, "Adam learning rate", "Table 2", above=0, at_most=1)
+    buffer_size: int = param(1_000_000, "replay buffer capacity", "Table 2", at_least=1)
+    batch_size: int = param(64, "minibatch size", "Table 2", at_least=1)
+    exploration_initial_eps: float = param(1.0, "initial epsilon", "Table 2", at_least=0, at_most=1)
+    exploration_final_eps: float = param(0.02, "final epsilon", "Table 2", at_least=0, at_most=1)
     exploration_fraction: float = param(
         0.1,
         "share of training over which epsilon anneals linearly",
         "Table 2 'epsilon annealing factor 0.1', read as SB2's exploration_fraction",
+        above=0,
+        at_most=1,
     )
-    target_update_interval: int = param(500, "steps between target-network copies", "Table 2")
+    target_update_interval: int = param(
+        500, "steps between target-network copies", "Table 2", at_least=1
+    )
     net_arch: tuple[int, ...] = param(
-        (64, 64), "hidden layers of the Q-network", "Sec. 3.6: SB2's default MLP, 2 x 64"
+        (64, 64),
+        "hidden layers of the Q-network",
+        "Sec. 3.6: SB2's default MLP, 2 x 64",
+        at_least=1,
     )
-    learning_starts: int = param(1000, "random-policy steps before learning", "SB2 default")
-    train_freq: int = param(1, "environment steps per gradient step", "SB2 default")
+    learning_starts: int = param(
+        1000, "random-policy steps before learning", "SB2 default", at_least=0
+    )
+    train_freq: int = param(1, "environment steps per gradient step", "SB2 default", at_least=1)
     detector_noise: float = param(
         0.05,
         "std of the geometric detector's confidence noise",
         "unstated (the paper's SSD detector has its own errors); our choice",
+        at_least=0,
+        at_most=1,
     )
-    evaluations: int = param(5, "independent test runs per agent", "Sec. 4, Table 3")
+    evaluations: int = param(5, "independent test runs per agent", "Sec. 4, Table 3", at_least=2)
     eval_episodes: int = param(
         100, "episodes per test run", "Sec. 4: 100 test episodes", budget=True
     )
@@ -75,23 +95,17 @@ class DqnObjectSearchConfig(PaperConfig):
             "eval_episodes": 5,
             "detector_views": 20,
         },
-        "quick": {"seeds": (0, 1), "total_steps": 60_000},
+        "quick": {"seeds": (0, 1, 2), "total_steps": 60_000},
         "paper": {},
     }
     HEADLINE: ClassVar[str] = "goals_ddqn"
 
     def validate(self) -> None:
         super().validate()
-        if not 0.0 < self.gamma < 1.0:
-            raise ParameterError("gamma", f"must be in (0, 1), got {self.gamma}")
-        if not 0.0 < self.exploration_fraction <= 1.0:
-            raise ParameterError("exploration_fraction", "must be in (0, 1]")
-        if not 0.0 <= self.exploration_final_eps <= self.exploration_initial_eps <= 1.0:
+        if not self.exploration_final_eps <= self.exploration_initial_eps:
             raise ParameterError(
                 "exploration_final_eps", "need 0 <= final <= initial <= 1 (epsilon)"
             )
-        if self.evaluations < 2:
-            raise ParameterError("evaluations", "need at least 2 for a sample std")
 
 
 @dataclass(frozen=True)

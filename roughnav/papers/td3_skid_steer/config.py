@@ -13,7 +13,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from roughnav.config import Paper, PaperConfig, ParameterError, TrainParams, device_param, param
+from roughnav.config import (
+    SEED_BOUNDS,
+    Paper,
+    PaperConfig,
+    ParameterError,
+    TrainParams,
+    device_param,
+    param,
+)
 
 PAPER_ID = "td3_skid_steer"
 WORLDS = ("A", "B", "C")
@@ -40,18 +48,22 @@ class Td3SkidSteerConfig(PaperConfig):
         "independent training seeds",
         "unstated (one run per environment); five as rliable recommends",
         budget=True,
+        **SEED_BOUNDS,
     )
     train_worlds: tuple[str, ...] = param(
         WORLDS,
         "environments trained in (each its own agents)",
         "Sec. V, Table I: A, B and C; quick trains in B only (the transfer model)",
         budget=True,
+        choices=WORLDS,
     )
     compare_robots: tuple[str, ...] = param(
         ROBOTS,
         "robots trained in B beside the Husky for the skid-steer analysis (when B is trained)",
         "issue: the Husky against an ideal differential drive, same task and budget",
         budget=True,
+        choices=ROBOTS,
+        min_items=0,
     )
     total_steps: int = param(
         300_000,
@@ -65,17 +77,21 @@ class Td3SkidSteerConfig(PaperConfig):
         "Sec. III-B, Figs. 1-2; quick shrinks them (stated as a deviation)",
         budget=True,
     )
-    learning_rate: float = param(1e-3, "Adam learning rate, actor and critics", "Cimurs")
+    learning_rate: float = param(
+        1e-3, "Adam learning rate, actor and critics", "Cimurs", above=0, at_most=1
+    )
     gamma: float = param(
         0.97,
         "discount factor",
         "deviation: Cimurs uses 0.99999; with eq. 11 any gamma above 0.97 makes stopping "
         "short of the goal worth more than arriving (see the notebook); 0.97 is the break-even",
+        above=0,
+        below=1,
     )
-    tau: float = param(0.005, "soft target-update rate", "Cimurs")
-    policy_noise: float = param(0.2, "target policy smoothing noise std", "Cimurs")
-    noise_clip: float = param(0.5, "target policy smoothing noise clip", "Cimurs")
-    policy_delay: int = param(2, "critic updates per actor update", "Cimurs")
+    tau: float = param(0.005, "soft target-update rate", "Cimurs", above=0, at_most=1)
+    policy_noise: float = param(0.2, "target policy smoothing noise std", "Cimurs", at_least=0)
+    noise_clip: float = param(0.5, "target policy smoothing noise clip", "Cimurs", at_least=0)
+    policy_delay: int = param(2, "critic updates per actor update", "Cimurs", at_least=1)
     batch_size: int = param(
         40, "minibatch size", "Cimurs; quick doubles it with half the gradient steps", budget=True
     )
@@ -84,6 +100,8 @@ class Td3SkidSteerConfig(PaperConfig):
         "gradient steps per environment step (after each episode, ratio x its length)",
         "Cimurs: 1 (as many as the episode had steps); quick halves them",
         budget=True,
+        above=0,
+        at_most=4,
     )
     n_steps: int = param(
         1,
@@ -91,17 +109,21 @@ class Td3SkidSteerConfig(PaperConfig):
         "Cimurs: 1; quick sums 3 (deviation 6)",
         budget=True,
     )
-    buffer_size: int = param(1_000_000, "replay buffer capacity", "Cimurs")
+    buffer_size: int = param(1_000_000, "replay buffer capacity", "Cimurs", at_least=1)
     learning_starts: int = param(
-        500, "random-policy steps before learning", "unstated; our choice (one episode)"
+        500, "random-policy steps before learning", "unstated; our choice (one episode)", at_least=0
     )
     random_near_obstacle: bool = param(
         True,
         "now and then reverse with a random turn for 8-15 steps when an obstacle is close ahead",
         "Cimurs' random_near_obstacle (p 0.15, front lasers, 0.25 m beyond the collision distance)",
     )
-    expl_noise_start: float = param(1.0, "exploration noise std at the start", "Cimurs")
-    expl_noise_end: float = param(0.1, "exploration noise std after the decay", "Cimurs")
+    expl_noise_start: float = param(
+        1.0, "exploration noise std at the start", "Cimurs", at_least=0, at_most=2
+    )
+    expl_noise_end: float = param(
+        0.1, "exploration noise std after the decay", "Cimurs", at_least=0, at_most=2
+    )
     expl_decay_steps: int = param(
         500_000,
         "steps over which the exploration noise decays linearly",
@@ -109,11 +131,15 @@ class Td3SkidSteerConfig(PaperConfig):
         budget=True,
     )
     goal_sigma_start: float = param(
-        1.5, "sigma of the goal Gaussian around the start, first episode (m)", "unstated; ours"
+        1.5,
+        "sigma of the goal Gaussian around the start, first episode (m)",
+        "unstated; ours",
+        above=0,
     )
     goal_sigma_end: float = param(
         3.5, "sigma of the goal Gaussian once the curriculum is over (m); also the test goals",
         "unstated; ours (Cimurs' goals are up to ~10 m away in a 10 x 10 m world)",
+        above=0,
     )  # fmt: skip
     curriculum_episodes: int = param(
         2000,
@@ -130,6 +156,8 @@ class Td3SkidSteerConfig(PaperConfig):
         "unstated (Gazebo's default is 1000 Hz); quick runs 60 Hz for the env steps it buys; "
         "section 3 of the notebook measures both rates against 240 Hz",
         budget=True,
+        at_least=10,
+        at_most=1000,
     )
     device: str = device_param()
 
@@ -145,7 +173,7 @@ class Td3SkidSteerConfig(PaperConfig):
             "eval_episodes": 3,
         },
         "quick": {
-            "seeds": (0, 1),
+            "seeds": (0, 1, 2),
             "train_worlds": ("B",),
             "total_steps": 100_000,
             "net_arch": (128, 128),
@@ -163,25 +191,10 @@ class Td3SkidSteerConfig(PaperConfig):
 
     def validate(self) -> None:
         super().validate()
-        for world in self.train_worlds:
-            if world not in WORLDS:
-                raise ParameterError("train_worlds", f"unknown {world!r}; allowed: A, B, C")
-        if not self.train_worlds:
-            raise ParameterError("train_worlds", "name at least one of A, B, C")
-        for robot in self.compare_robots:
-            if robot not in ROBOTS:
-                raise ParameterError("compare_robots", f"unknown {robot!r}; allowed: "
-                                     f"{', '.join(ROBOTS)}")  # fmt: skip
-        if not 0.0 < self.gamma < 1.0:
-            raise ParameterError("gamma", "must be in (0, 1)")
-        if not 0.0 < self.gradient_ratio <= 4.0:
-            raise ParameterError("gradient_ratio", "must be in (0, 4]")
-        if not 0.0 < self.goal_sigma_start <= self.goal_sigma_end:
+        if not self.goal_sigma_start <= self.goal_sigma_end:
             raise ParameterError("goal_sigma_start", "must be in (0, goal_sigma_end]")
-        if not 0.0 <= self.expl_noise_end <= self.expl_noise_start:
+        if not self.expl_noise_end <= self.expl_noise_start:
             raise ParameterError("expl_noise_end", "must be in [0, expl_noise_start]")
-        if self.physics_hz < 10.0:
-            raise ParameterError("physics_hz", "must be >= 10 (one physics step per 0.1 s)")
 
 
 @dataclass(frozen=True)

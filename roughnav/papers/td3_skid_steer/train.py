@@ -17,7 +17,7 @@ import pandas as pd
 
 from roughnav.agents.noise import LinearDecayGaussianNoise
 from roughnav.agents.td3 import NearObstacleExploration, QStatTD3
-from roughnav.agents.training import EpisodeLogger, finish_run
+from roughnav.agents.training import EpisodeLogger, actor_critic_kwargs, finish_run
 from roughnav.devices import resolve_device
 from roughnav.envs.skid_steer import COLLISION_DISTANCE, MAX_RANGE
 from roughnav.experiment import EPISODES_FILE, MODEL_FILE, Progress, RunSpec
@@ -154,11 +154,7 @@ def train(spec: RunSpec, out_dir: Path, progress: Progress) -> dict[str, Any]:
         policy_delay=p.policy_delay,
         target_policy_noise=p.policy_noise,
         target_noise_clip=p.noise_clip,
-        policy_kwargs={
-            "net_arch": {"pi": list(p.net_arch), "qf": list(p.net_arch)},
-            # the same Adam in one kernel: 2.2 ms per 128-128 gradient step, not 2.6-2.8
-            "optimizer_kwargs": {"fused": True},
-        },
+        policy_kwargs=actor_critic_kwargs(p.net_arch),
         seed=spec.seed,
         device=resolve_device(p.device),
     )
