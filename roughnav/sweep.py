@@ -60,7 +60,7 @@ import yaml
 from tqdm.auto import tqdm
 
 from roughnav import registry, runner
-from roughnav.config import PROFILES, ParameterError
+from roughnav.config import PROFILES, SEED_BOUNDS, ParameterError
 from roughnav.paths import MANIFEST, NOTEBOOKS_DIR, RESULTS_DIR, SEED, sweep_folder
 from roughnav.processes import die_with_parent
 from roughnav.records import read_record, write_json_atomic
@@ -141,8 +141,9 @@ def check_grid(grid: Mapping[str, Any]) -> dict[str, tuple[Any, ...]]:
             raise ParameterError("grid", f"{name} has no values")
         if len({json.dumps(v, sort_keys=True, default=str) for v in values}) != len(values):
             raise ParameterError("grid", f"{name} lists a value twice: {values}")
-        if name == SEED and any(type(v) is not int or v < 0 for v in values):
-            raise ParameterError(SEED, f"seeds must be non-negative integers, got {values}")
+        low, high = SEED_BOUNDS["at_least"], SEED_BOUNDS["below"]
+        if name == SEED and any(type(v) is not int or not low <= v < high for v in values):
+            raise ParameterError(SEED, f"seeds must be integers in [{low}, {high}), got {values}")
         checked[name] = tuple(values)
     return checked
 
@@ -188,23 +189,33 @@ class Sweep:
     def jobs(self) -> list[runner.Job]:
         """One validated job per point; a :class:`ParameterError` before anything is written."""
         jobs, seen = [], {}
-        for point in grid_points(self.grid):
+        for raw in grid_points(self.grid):
+            seeds = (raw[SEED],) if SEED in raw else None
+            overrides = {k: v for k, v in raw.items() if k != SEED}
+            job = runner.make_job(self.paper, self.profile, seeds, overrides, self.results_dir)
+            point = {
+                k: v if k == SEED else _as_read(v, getattr(job.config, k)) for k, v in raw.items()
+            }
             name = point_name(point)
             if name in seen:
                 raise ParameterError(
                     "grid", f"{seen[name]} and {point} both make the folder name {name!r}"
                 )
             seen[name] = point
-            seeds = (point[SEED],) if SEED in point else None
-            overrides = {k: v for k, v in point.items() if k != SEED}
             info = {"name": self.name, "point": name, "parameters": point}
-            folder = self.folder / name
+            overrides = {k: v for k, v in point.items() if k != SEED}
             jobs.append(
-                runner.make_job(
-                    self.paper, self.profile, seeds, overrides, self.results_dir, folder, info
-                )
+                dataclasses.replace(job, overrides=overrides, folder=self.folder / name, sweep=info)
             )
         return jobs
+
+
+def _as_read(raw: Any, value: Any) -> Any:
+    """A grid value as the config reads it where YAML left a number a string (``1e-3``), so
+    the manifest, the folder name and the merged table hold the number; else as given."""
+    if isinstance(raw, str) and isinstance(value, int | float) and not isinstance(value, bool):
+        return value
+    return raw
 
 
 # --- sweep files and options ------------------------------------------------------------------

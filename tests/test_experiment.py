@@ -202,6 +202,9 @@ def test_a_run_done_in_the_reuse_folder_is_copied_not_trained(toy, tmp_path, mon
     folder, module = toy
     base = _spec(module, tmp_path / "base")
     run_all([base], progress=False)
+    record = json.loads((base.run_dir / TRAIN_RECORD).read_text())
+    record["wall_seconds"] = 12345.0  # a sentinel no training of this toy writes
+    (base.run_dir / TRAIN_RECORD).write_text(json.dumps(record))
     monkeypatch.setenv(REUSE_ENV, str(tmp_path / "base"))
     same, other = _spec(module, tmp_path / "point"), _spec(module, tmp_path / "point", 4.0)
     other = dataclasses.replace(other, variant="other")

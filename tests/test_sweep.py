@@ -129,6 +129,19 @@ def test_points_whose_names_collide_are_refused(toy, tmp_path):
 # --- validation before any work ---------------------------------------------------------------
 
 
+def test_a_number_yaml_reads_as_a_string_is_recorded_as_the_number(toy, tmp_path):
+    _, _, jobs = define(["gamma=1e-3,0.5"], tmp_path)
+    assert [j.sweep["parameters"]["gamma"] for j in jobs] == [0.001, 0.5]
+    assert [j.out_dir.name for j in jobs] == ["gamma=0.001", "gamma=0.5"]
+    with pytest.raises(ParameterError, match=r"both make the folder name 'gamma=0\.001'"):
+        define(["gamma=1e-3,0.001"], tmp_path)
+
+
+def test_a_seed_the_generators_cannot_take_is_refused_by_the_grid(toy, tmp_path):
+    with pytest.raises(ParameterError, match=r"^seed: seeds must be integers in \[0, 4294967296\)"):
+        define([f"seed=0,{2**32}"], tmp_path)
+
+
 def test_every_point_is_validated_before_anything_is_written(toy, tmp_path):
     with pytest.raises(ParameterError) as exc:
         define(["gamma=0.9,abc", "seed=0..1"], tmp_path)
