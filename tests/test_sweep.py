@@ -414,12 +414,30 @@ def test_training_workers_take_their_torch_threads_from_the_environment(monkeypa
 
 def test_a_book_notebook_sweeps_at_smoke_and_its_figure_reads_the_merge(tmp_path):
     # the DQN notebook itself, 2 x 2 at the smoke profile: its rows carry their own seed column
-    # (equal to the grid's), and its paper's plotter draws the Figs. 14/17 analogue
-
+    # (equal to the grid's), and its paper's plotter draws the Figs. 14/17 analogue. The profile
+    # has run first (gamma 0.99, seed 0): the point equal to it adopts its two agents.
+    rc = main(["reproduce", "--papers", "dqn_object_search", "--profile", "smoke",
+               "--results-dir", str(tmp_path), "--no-progress"])  # fmt: skip
+    assert rc == 0
     rc = main(["sweep", "dqn_object_search", "--profile", "smoke", "--grid", "gamma=0.9,0.99",
                "--grid", "seed=0..1", "--jobs", "2", "--results-dir", str(tmp_path),
                "--no-progress"])  # fmt: skip
     assert rc == 0
+    points = tmp_path / "dqn_object_search/smoke/sweeps/gamma-seed"
+    reused = {
+        p.name: json.loads((p / "run.json").read_text())["reused_agents"]
+        for p in points.iterdir()
+        if (p / "run.json").exists()
+    }
+    assert reused == {
+        "gamma=0.9,seed=0": 0,
+        "gamma=0.9,seed=1": 0,
+        "gamma=0.99,seed=0": 2,
+        "gamma=0.99,seed=1": 0,
+    }
+    base = tmp_path / "dqn_object_search/smoke/agents/ddqn/seed0/train.json"
+    adopted = points / "gamma=0.99,seed=0/agents/ddqn/seed0/train.json"
+    assert adopted.read_bytes() == base.read_bytes()
     merged = sweep_merge.load_merged("dqn_object_search", "smoke", "gamma-seed", tmp_path)
     goals = merged[merged["metric"] == "test_goals_mean"]
     assert len(goals) == 2 * 2 * 2 and set(goals["agent"]) == {"dqn", "ddqn"}
