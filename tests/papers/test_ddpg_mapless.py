@@ -464,8 +464,9 @@ def test_evaluate_cli_drives_each_agent_on_the_robot_in_its_train_json(tmp_path,
     seen = {}
     monkeypatch.setattr(roughnav.paths, "RESULTS_DIR", tmp_path)
     monkeypatch.setattr(
-        ev, "evaluate", lambda m, *a, robot_min_speed: seen.setdefault(m.parent.name,
-                                                                      robot_min_speed))  # fmt: skip
+        ev, "drive", lambda m, *a, robot_min_speed: seen.setdefault(m.parent.name,
+                                                                   robot_min_speed))  # fmt: skip
+    monkeypatch.setattr(ev, "target_metrics", lambda table: {"floor": table})
     out = ev.evaluate_cli("quick", "unseen1", 3, 7)
     assert seen == {"seed0": 0.05, "seed1": 0.0} and set(out["per_seed"]) == {"seed0", "seed1"}
     # an older record without every parameter is not guessed at: retrain it
