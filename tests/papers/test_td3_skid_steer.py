@@ -341,7 +341,7 @@ def test_convergence_rule():
 def test_run_specs_and_config_errors(tmp_path):
     quick = registry.resolve("td3_skid_steer", "quick")
     assert [s.variant for s in train.run_specs(quick, tmp_path)] == [
-        "husky_B", "husky_B", "diffdrive_B", "diffdrive_B"]  # fmt: skip
+        "husky_B", "husky_B", "husky_B", "diffdrive_B", "diffdrive_B", "diffdrive_B"]  # fmt: skip
     only_a = registry.resolve("td3_skid_steer", "quick", overrides={"train_worlds": ["A"]})
     assert {s.variant for s in train.run_specs(only_a, tmp_path)} == {"husky_A"}
     paper = registry.resolve("td3_skid_steer", "paper")
