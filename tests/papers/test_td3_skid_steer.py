@@ -604,7 +604,8 @@ def test_evaluate_episodes_tests_husky_everywhere_and_others_in_b(monkeypatch, t
     husky = episodes[episodes["variant"] == "husky_B"]
     assert sorted(set(husky["world"])) == ["A", "B", "C"]
     assert set(episodes.loc[episodes["variant"] == "diffdrive_B", "world"]) == {"B"}
-    assert len(episodes) == 2 * 2 * (3 + 1) and episodes.attrs == {}
+    seeds = len(quick.seeds)  # 2 episodes x seeds x (the Husky in A, B, C + the diff drive in B)
+    assert len(episodes) == 2 * seeds * (3 + 1) and episodes.attrs == {}
     assert {c[3] for c in calls} == {s.seed + evaluate.EVAL_SEED_OFFSET for s in specs}
     per_seed = evaluate.evaluate_runs(quick, specs)
     pd.testing.assert_frame_equal(per_seed, evaluate.per_seed_metrics(episodes))
