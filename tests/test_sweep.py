@@ -162,7 +162,7 @@ def test_every_point_is_validated_before_anything_is_written(toy, tmp_path):
     [
         (["--grid", "gamma=0.9,1.5"], "gamma: must be in (0, 1)"),
         (["--grid", "gama=0.9"], "gama: unknown parameter; allowed:"),
-        (["--grid", "seed=0..x"], "seed: seeds must be non-negative integers"),
+        (["--grid", "seed=0..x"], "seed: seeds must be integers in [0, 4294967296)"),
         (["--grid", "seed=0,1", "--backend", "nope"], "backend: unknown backend 'nope'; allowed"),
         (["--name", "nope"], "name: unknown sweep 'nope'; allowed:"),
     ],
