@@ -375,8 +375,17 @@ def train(
         procs = [
             ctx.Process(
                 target=_worker_main,
-                args=(rank, os.getpid(), shared, make_env, make_model, settings, seed,
-                      total_steps, episodes),  # fmt: skip
+                args=(
+                    rank,
+                    os.getpid(),
+                    shared,
+                    make_env,
+                    make_model,
+                    settings,
+                    seed,
+                    total_steps,
+                    episodes,
+                ),  # fmt: skip
                 daemon=False,
             )
             for rank in range(workers)
