@@ -385,7 +385,7 @@ def train(
                     seed,
                     total_steps,
                     episodes,
-                ),  # fmt: skip
+                ),
                 daemon=False,
             )
             for rank in range(workers)

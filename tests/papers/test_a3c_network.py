@@ -22,7 +22,7 @@ def test_the_elevation_volume_sets_the_orientation_layer(size, volume):
     net = TerrainA3CNet(depth_size=size, elevation_size=size, lstm_size=32)
     assert net.volume == volume
     assert net.orientation.out_features == int(np.prod(volume))
-    logits, value, (h, c) = net.step(obs(size, size), net.initial_state())
+    logits, value, (h, _) = net.step(obs(size, size), net.initial_state())
     assert logits.shape == (N_ACTIONS,) and value.shape == () and h.shape == (1, 32)
 
 
