@@ -1,0 +1,75 @@
+"""The A3C paper's preset: eq. 4 by hand, the four primitives, and its terminal states."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from roughnav.envs.terrain_a3c import ClosestApproachReward, TerrainA3CEnv, primitives
+from roughnav.sim.terrain import TerrainSpec
+
+R = ClosestApproachReward()
+KW = {"dt": 0.05, "start_distance": 5.0, "elapsed": 10.0}
+
+
+def test_eq_4_by_hand():
+    # closer than ever: mu (d_min - d) / dt = 0.05 * 0.1 / 0.05 = 0.1
+    assert R.terms(distance=2.9, closest=3.0, reached=False, failed=False, **KW)["approach"] == (
+        pytest.approx(0.1)
+    )
+    # not closer than the closest so far (though closer than the last step): 0
+    assert sum(R.terms(distance=3.1, closest=3.0, reached=False, failed=False, **KW).values()) == 0
+    # the goal: 0.5 + r_v, r_v = 5 m / 10 s
+    assert R.terms(distance=0.4, closest=0.6, reached=True, failed=False, **KW) == {
+        "approach": 0.0, "goal": 1.0, "failure": 0.0,
+    }  # fmt: skip
+    assert R.terms(distance=2.0, closest=1.0, reached=False, failed=True, **KW)["failure"] == -0.5
+
+
+def test_the_primitives_are_forward_backward_left_right():
+    table = primitives(0.6, 0.8)
+    assert table.space == gym.spaces.Discrete(4)
+    assert [table.command(a).tolist() for a in range(4)] == [
+        [0.6, 0.0], [-0.6, 0.0], [0.0, 0.8], [0.0, -0.8],
+    ]  # fmt: skip
+
+
+def small_env(**kwargs):
+    spec = TerrainSpec(size_x=6.4, size_y=6.4, resolution=0.1)
+    return TerrainA3CEnv(terrain=spec, traversability=0.9, **kwargs)
+
+
+def test_the_env_passes_gymnasiums_checker():
+    env = small_env()
+    check_env(env, skip_render_check=True)
+    env.close()
+
+
+def test_a_time_out_is_a_terminal_state_worth_minus_a_half():
+    env = small_env(max_steps=5, stuck_steps=0)
+    env.reset(seed=3)
+    for step in range(5):
+        _, reward, terminated, truncated, info = env.step(2)  # turn in place: never arrives
+        assert not truncated
+        assert sum(info[k] for k in info if k.startswith("reward_")) == pytest.approx(reward)
+    assert terminated and info["timeout"] and reward == -0.5
+    env.close()
+
+
+def test_the_approach_term_pays_only_new_closest_distances():
+    env = small_env(stuck_steps=0)
+    _, info = env.reset(seed=4)
+    closest, paid = info["distance"], []
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        _, reward, terminated, _, info = env.step(int(rng.integers(4)))
+        if terminated:
+            break
+        if info["distance"] < closest:
+            assert reward == pytest.approx(0.05 * (closest - info["distance"]) / 0.05)
+            paid.append(reward)
+            closest = info["distance"]
+        else:
+            assert reward == 0.0
+    assert paid, "a random walk of 60 steps never got closer than its start"
+    env.close()
