@@ -48,7 +48,7 @@ def test_the_env_passes_gymnasiums_checker():
 def test_a_time_out_is_a_terminal_state_worth_minus_a_half():
     env = small_env(max_steps=5, stuck_steps=0)
     env.reset(seed=3)
-    for step in range(5):
+    for _ in range(5):
         _, reward, terminated, truncated, info = env.step(2)  # turn in place: never arrives
         assert not truncated
         assert sum(info[k] for k in info if k.startswith("reward_")) == pytest.approx(reward)
