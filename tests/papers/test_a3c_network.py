@@ -54,3 +54,8 @@ def test_orientation_changes_the_output():
     la, _, _ = net.step(a, net.initial_state())
     lb, _, _ = net.step(b, net.initial_state())
     assert not torch.allclose(la, lb)
+
+
+def test_an_image_too_small_for_the_branches_is_a_clear_error():
+    with pytest.raises(ValueError, match="depth_size: 24 is too small"):
+        TerrainA3CNet(depth_size=24, elevation_size=64)

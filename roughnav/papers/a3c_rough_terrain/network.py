@@ -39,6 +39,14 @@ def conv_stack(
     return nn.Sequential(*layers)
 
 
+def _probe(stack: nn.Sequential, size: int, name: str) -> torch.Tensor:
+    """The output of ``stack`` for a ``size`` x ``size`` input; a ValueError if too small."""
+    try:
+        return stack(torch.zeros(1, 1, size, size))
+    except RuntimeError:
+        raise ValueError(f"{name}: {size} is too small for the conv layers of Fig. 3") from None
+
+
 class TerrainA3CNet(nn.Module):
     """The recurrent actor-critic; satisfies :class:`roughnav.agents.a3c.RecurrentActorCritic`.
 
@@ -61,8 +69,8 @@ class TerrainA3CNet(nn.Module):
         self.depth = conv_stack(1, filters, (5, 4, 3, 3), (2, 2, 1, 1))
         self.elevation = conv_stack(1, filters, (7, 6, 5, 4), (2, 2, 1, 1))
         with torch.no_grad():
-            d = self.depth(torch.zeros(1, 1, depth_size, depth_size))
-            e = self.elevation(torch.zeros(1, 1, elevation_size, elevation_size))
+            d = _probe(self.depth, depth_size, "depth_size")
+            e = _probe(self.elevation, elevation_size, "elevation_size")
         self.volume = tuple(e.shape[1:])
         """The elevation branch's output (channels, height, width): the orientation's shape."""
         self.orientation = nn.Linear(3, int(np.prod(self.volume)))
