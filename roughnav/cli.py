@@ -147,7 +147,16 @@ def build_parser() -> argparse.ArgumentParser:
     ev = sub.add_parser("evaluate", help="evaluate a paper's saved agents on fresh seeds")
     ev.add_argument("paper", help="paper id")
     ev.add_argument("--profile", default="quick", help=f"one of {', '.join(PROFILES)}")
-    ev.add_argument("--env", required=True, help="evaluation world or env name")
+    ev.add_argument("--env", default=None, help="evaluation world or env name")
+    ev.add_argument(
+        "--size",
+        type=int,
+        default=None,
+        help="terrain area in m² (a3c_rough_terrain; with --traversability)",
+    )
+    ev.add_argument(
+        "--traversability", type=float, default=None, help="traversable fraction (with --size)"
+    )
     ev.add_argument("--episodes", type=int, default=100, help="episodes (or targets) per agent")
     ev.add_argument("--seed", type=int, default=12345, help="evaluation seed")
     ev.add_argument("--agent", default=None, help="which agent (paper-specific; default first)")
@@ -270,12 +279,21 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         raise ParameterError("episodes", f"must be a positive number, got {args.episodes}")
     if args.seed < 0:
         raise ParameterError("seed", f"must be a non-negative integer, got {args.seed}")
+    env = args.env
+    if (args.size is None) != (args.traversability is None):
+        raise ParameterError("size", "--size and --traversability go together")
+    if args.size is not None:
+        if env is not None:
+            raise ParameterError("env", "give --env or --size with --traversability, not both")
+        env = f"{args.size}_{round(args.traversability * 100)}"
+    if env is None:
+        raise ParameterError("env", "required (or --size with --traversability)")
     if paper.evaluator is None:
         with_eval = [p.paper_id for p in registry.REGISTRY.values() if p.evaluator]
         raise ParameterError("paper", f"{args.paper} has no evaluator; allowed: {with_eval}")
     module, name = paper.evaluator.split(":")
     evaluate = getattr(importlib.import_module(module), name)
-    result = evaluate(args.profile, args.env, args.episodes, args.seed, args.agent)
+    result = evaluate(args.profile, env, args.episodes, args.seed, args.agent)
     if args.json:
         print(json.dumps(result, indent=2))
     else:

@@ -437,10 +437,12 @@ def saved_runs(
     env: str,
     allowed_envs: Sequence[str],
     results_dir: Path | None = None,
+    model_file: str = MODEL_FILE,
 ) -> list[Path]:
     """The front of every ``roughnav evaluate <paper_id>``: check ``agent`` and ``env``, then
     the run folders (``agents/<agent>/seed<k>``) of every saved seed of ``agent`` under
-    ``results_dir`` (default: ``roughnav.paths.RESULTS_DIR`` as it is at the call).
+    ``results_dir`` (default: ``roughnav.paths.RESULTS_DIR`` as it is at the call), those
+    that hold a ``model_file``.
 
     Raises:
         ParameterError: naming ``agent``, ``env`` or ``profile`` (no saved agents) with what
@@ -451,7 +453,7 @@ def saved_runs(
     if env not in allowed_envs:
         raise ParameterError("env", f"unknown {env!r}; allowed: {', '.join(allowed_envs)}")
     folder = (results_dir or paths.RESULTS_DIR) / paper_id / profile / AGENTS_DIR / agent
-    runs = sorted(m.parent for m in folder.glob(f"seed*/{MODEL_FILE}"))
+    runs = sorted(m.parent for m in folder.glob(f"seed*/{model_file}"))
     if not runs:
         raise ParameterError("profile", f"no saved agents in {folder}; run the notebook first")
     return runs

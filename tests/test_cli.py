@@ -21,10 +21,16 @@ def run_cli(*args, cwd=None):
     ("args", "message"),
     [
         (["--profile", "nope"], "profile: unknown profile 'nope'; allowed: smoke, quick, paper"),
-        (["--papers", "nope"], "papers: unknown paper 'nope'; allowed: ddpg_mapless"),
+        (["--papers", "nope"], "papers: unknown paper 'nope'; allowed: a3c_rough_terrain, ddpg"),
         (["-p", "gama=0.9"], "gama: unknown parameter; allowed:"),
-        (["-p", "eval_targets=0"], "eval_targets: must be a positive number, got 0"),
-        (["-p", "steps_stage_a=-5"], "steps_stage_a: must be a positive number, got -5"),
+        (
+            ["--papers", "ddpg_mapless", "-p", "eval_targets=0"],
+            "eval_targets: must be a positive number, got 0",
+        ),
+        (
+            ["--papers", "ddpg_mapless", "-p", "steps_stage_a=-5"],
+            "steps_stage_a: must be a positive number, got -5",
+        ),
     ],
 )
 def test_bad_parameters_exit_2_quickly_and_write_nothing(tmp_path, args, message):

@@ -56,6 +56,21 @@ class RecurrentActorCritic(Protocol):
         """One step: ``(logits [n_actions], value [], next state)`` for a raw env observation."""
 
 
+def unroll(model: Any, observations: list[Any], state: State) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(logits [T, n_actions], values [T])`` of ``model`` over a segment's observations from
+    ``state``, with gradients: the model's own batched ``unroll`` where it has one (the same
+    numbers, the conv layers run once over the segment instead of once a step), else
+    :meth:`RecurrentActorCritic.step` after step."""
+    if hasattr(model, "unroll"):
+        return model.unroll(observations, state)
+    logits, values = [], []
+    for obs in observations:
+        step_logits, value, state = model.step(obs, state)
+        logits.append(step_logits)
+        values.append(value.reshape(()))
+    return torch.stack(logits), torch.stack(values)
+
+
 def detach_state(state: State) -> State:
     """``state`` with every tensor in it cut from the graph (truncated BPTT)."""
     if isinstance(state, torch.Tensor):
@@ -189,6 +204,7 @@ class _Shared:
     optimizer: SharedRMSprop
     steps: Any  # a multiprocessing Value('q'): env steps, all workers
     updates: Any  # a multiprocessing Array('q', workers): updates applied, per worker
+    seconds: Any  # a multiprocessing Array('d', 3 * workers): env, acting, learning, per worker
 
 
 def _sample(logits: torch.Tensor, generator: torch.Generator) -> int:
@@ -219,19 +235,23 @@ class Worker:
         self.obs, _ = self.env.reset(seed=seed * 1_000 + rank)
         self.state = self.model.initial_state()
         self.episode_return, self.episode_length, self.episodes = 0.0, 0, 0
+        self.env_seconds = 0.0
 
     def segment(self) -> Segment:
-        """Act for up to ``t_max`` steps from where the last segment stopped."""
-        seg = Segment([], [], [], [], 0.0)
+        """Act for up to ``t_max`` steps from where the last segment stopped (sampling without
+        a graph), then evaluate the segment's steps again with gradients for the loss."""
+        start_state, observations, actions, rewards = self.state, [], [], []
+        bootstrap = 0.0
         for _ in range(self.settings.t_max):
-            logits, value, self.state = self.model.step(self.obs, self.state)
-            log_p = torch.log_softmax(logits, dim=-1)
+            with torch.no_grad():
+                logits, _, self.state = self.model.step(self.obs, self.state)
             action = _sample(logits, self.generator)
+            t0 = time.perf_counter()
             obs, reward, terminated, truncated, info = self.env.step(action)
-            seg.log_probs.append(log_p[action])
-            seg.entropies.append(-(log_p.exp() * log_p).sum())
-            seg.values.append(value.reshape(()))
-            seg.rewards.append(float(reward))
+            self.env_seconds += time.perf_counter() - t0
+            observations.append(self.obs)
+            actions.append(action)
+            rewards.append(float(reward))
             self.episode_return += float(reward)
             self.episode_length += 1
             self.obs = obs
@@ -239,14 +259,24 @@ class Worker:
                 if truncated and not terminated:  # a time-out: the state still has a value
                     with torch.no_grad():
                         _, after, _ = self.model.step(obs, self.state)
-                    seg.bootstrap = float(after)
+                    bootstrap = float(after)
                 self._end_episode(info, terminated)
-                return seg
-        with torch.no_grad():
-            _, after, _ = self.model.step(self.obs, self.state)
-        seg.bootstrap = float(after)
-        self.state = detach_state(self.state)
-        return seg
+                break
+        else:
+            with torch.no_grad():
+                _, after, _ = self.model.step(self.obs, self.state)
+            bootstrap = float(after)
+            self.state = detach_state(self.state)
+        logits, values = unroll(self.model, observations, start_state)
+        log_p = torch.log_softmax(logits, dim=-1)
+        taken = torch.as_tensor(actions)
+        return Segment(
+            list(log_p[torch.arange(len(actions)), taken]),
+            list(-(log_p.exp() * log_p).sum(dim=-1)),
+            list(values),
+            rewards,
+            bootstrap,
+        )
 
     def _end_episode(self, info: Mapping[str, Any], terminated: bool) -> None:
         row = {
@@ -269,7 +299,10 @@ class Worker:
     def update(self) -> dict[str, float]:
         """Copy the shared weights, run one segment, apply its gradient to the shared weights."""
         self.model.load_state_dict(self.shared.model.state_dict())
+        t0 = time.perf_counter()
+        self.env_seconds = 0.0
         seg = self.segment()
+        t1 = time.perf_counter()
         loss, parts = a3c_loss(seg, self.settings)
         self.model.zero_grad(set_to_none=True)
         loss.backward()
@@ -282,6 +315,12 @@ class Worker:
             self.shared.steps.value += len(seg.rewards)
         with self.shared.updates.get_lock():
             self.shared.updates[self.rank] += 1
+        t2 = time.perf_counter()
+        # env stepping, acting (the forward passes that choose actions, and the rest of the
+        # segment's bookkeeping), learning (the segment's batched forward, backward, update)
+        self.shared.seconds[3 * self.rank] += self.env_seconds
+        self.shared.seconds[3 * self.rank + 1] += t1 - t0 - self.env_seconds
+        self.shared.seconds[3 * self.rank + 2] += t2 - t1
         return parts
 
     def run(self) -> None:
@@ -319,6 +358,9 @@ class A3CResult:
     steps: int
     updates: list[int]
     """Updates each worker applied to the shared weights."""
+    seconds: list[dict[str, float]]
+    """Per worker, its time stepping the env (``env_s``), choosing actions (``act_s``) and
+    learning (``learn_s``: the segment's forward and backward passes and the update)."""
     wall_seconds: float
     workers: int
 
@@ -352,7 +394,8 @@ def train(
         model.parameters(), settings.learning_rate, settings.rms_alpha, settings.rms_eps
     ).share_memory()
     ctx = mp.get_context("spawn")
-    shared = _Shared(model, optimizer, ctx.Value("q", 0), ctx.Array("q", max(1, workers)))
+    n = max(1, workers)
+    shared = _Shared(model, optimizer, ctx.Value("q", 0), ctx.Array("q", n), ctx.Array("d", 3 * n))
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     reported = 0
@@ -407,7 +450,10 @@ def train(
             raise RuntimeError(f"A3C workers exited with codes {failed}")
     tick()
     rows.sort(key=lambda r: (r["timestep"], r["worker"]))
-    return A3CResult(model, rows, int(shared.steps.value), list(shared.updates),
+    seconds = list(shared.seconds)
+    split = [{"env_s": seconds[3 * r], "act_s": seconds[3 * r + 1], "learn_s": seconds[3 * r + 2]}
+             for r in range(n)]  # fmt: skip
+    return A3CResult(model, rows, int(shared.steps.value), list(shared.updates), split,
                      time.perf_counter() - t0, workers)  # fmt: skip
 
 

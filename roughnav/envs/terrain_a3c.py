@@ -68,8 +68,11 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
     of eq. 4 (:class:`ClosestApproachReward`, ``mu`` 0.05) instead of the progress reward; the
     goal radius ``d_g`` 0.5 m; an episode ends with -0.5 on flipping over, on being stuck, or
     after ``max_steps`` (``n_m`` = 600) steps, a terminal state like the others (the paper
-    counts the time-out among them), reported as ``timeout`` in ``info``. Terrains have no
-    obstacles, so the paper's "repeated collision with the same obstacle" cannot occur.
+    counts the time-out among them), reported as ``timeout`` in ``info``. With
+    ``traversability_range`` (low, high) every new terrain draws its traversable fraction
+    uniformly from it (the paper trains over 70-90 %); ``info["traversability"]`` says which.
+    Terrains have no obstacles, so the paper's "repeated collision with the same obstacle"
+    cannot occur.
     Other arguments are :class:`RoughTerrainNavEnv`'s.
     """
 
@@ -81,6 +84,7 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
         forward_speed: float = FORWARD_SPEED,
         turn_rate: float = TURN_RATE,
         stuck_steps: int = 50,
+        traversability_range: tuple[float, float] | None = None,
         **kwargs: Any,
     ) -> None:
         kwargs.setdefault(
@@ -98,12 +102,26 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
             forward_speed=forward_speed,
             turn_rate=turn_rate,
             stuck_steps=stuck_steps,
+            traversability_range=traversability_range,
             **kwargs,
         )
+        if traversability_range is not None:
+            lo, hi = traversability_range
+            if not 0.0 < lo <= hi < 1.0:
+                raise ValueError(
+                    "traversability_range: must be 0 < low <= high < 1, "
+                    f"got {traversability_range!r}"
+                )
+        self.traversability_range = traversability_range
         if max_steps < 1:
             raise ValueError(f"max_steps: must be >= 1, got {max_steps!r}")
         self.max_steps, self.reward_fn = max_steps, reward
         self._steps, self._closest, self._start_distance = 0, np.inf, 0.0
+
+    def _build_scene(self, rng: np.random.Generator) -> None:
+        if self.traversability_range is not None and self.new_terrain_each_episode:
+            self.traversability = float(rng.uniform(*self.traversability_range))
+        super()._build_scene(rng)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -132,4 +150,5 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
         )
         self._closest = min(self._closest, info["distance"])
         info["timeout"] = bool(timeout)
+        info["traversability"] = self.traversability
         return terms, bool(terminated or timeout), info

@@ -59,3 +59,24 @@ def test_orientation_changes_the_output():
 def test_an_image_too_small_for_the_branches_is_a_clear_error():
     with pytest.raises(ValueError, match="depth_size: 24 is too small"):
         TerrainA3CNet(depth_size=24, elevation_size=64)
+
+
+def test_the_batched_unroll_gives_the_numbers_of_step_after_step():
+    torch.manual_seed(0)
+    net = TerrainA3CNet(32, 48, 16, (8, 8, 16, 16))
+    rng = np.random.default_rng(1)
+    observations = [
+        {
+            "depth": rng.random((1, 32, 32), dtype=np.float32),
+            "elevation": rng.random((1, 48, 48), dtype=np.float32),
+            "orientation": rng.uniform(-1, 1, 3).astype(np.float32),
+        }
+        for _ in range(5)
+    ]
+    state = (torch.randn(1, 16), torch.randn(1, 16))
+    logits, values = net.unroll(observations, state)
+    s = state
+    for t, obs in enumerate(observations):
+        step_logits, value, s = net.step(obs, s)
+        torch.testing.assert_close(logits[t], step_logits)
+        torch.testing.assert_close(values[t], value)

@@ -105,3 +105,23 @@ class TerrainA3CNet(nn.Module):
         x = self.features(batch("depth"), batch("elevation"), batch("orientation"))
         h, c = self.lstm(x, state)
         return self.actor(h)[0], self.critic(h)[0, 0], (h, c)
+
+    def unroll(
+        self, observations: list[dict[str, Any]], state: tuple[torch.Tensor, torch.Tensor]
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(logits [T, 4], values [T])`` over a segment's observations from ``state``: the
+        conv layers once over the whole segment, then the LSTM step by step; the same numbers
+        as :meth:`step` after step."""
+
+        def stack(key: str) -> torch.Tensor:
+            return torch.as_tensor(np.stack([np.asarray(o[key]) for o in observations]),
+                                   dtype=torch.float32)  # fmt: skip
+
+        x = self.features(stack("depth"), stack("elevation"), stack("orientation"))
+        h, c = state
+        hidden = []
+        for t in range(len(observations)):
+            h, c = self.lstm(x[t : t + 1], (h, c))
+            hidden.append(h)
+        out = torch.cat(hidden)
+        return self.actor(out), self.critic(out)[:, 0]

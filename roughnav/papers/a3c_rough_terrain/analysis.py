@@ -1,0 +1,293 @@
+"""a3c_rough_terrain's analysis: training curves (Figs. 5-6), the Table I analogue with its
+baselines, the failure breakdown, the throughput table, the claims' estimates and verdicts,
+the deviations and the likely causes of what is not reproduced.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from roughnav.evaluation import Estimate, two_level_bootstrap, two_level_difference
+from roughnav.papers.a3c_rough_terrain.config import (
+    TEST_SIZES_M2,
+    TEST_TRAVERSABILITIES,
+    A3cRoughTerrainConfig,
+    condition_name,
+)
+from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
+from roughnav.papers.a3c_rough_terrain.train import VARIANT
+from roughnav.verdicts import Claim, Row, assess
+
+STANDING_DEVIATIONS = (
+    "PyBullet heightfields and a Jaguar-sized 4x4 skid-steer under contact, not Gazebo's "
+    "Jaguar model (deviation 1)",
+    "the elevation map read from the height array, not built by OctoMap and grid_map (deviation 2)",
+    "a new generated terrain every training episode, not a pool of 2,000 (deviation 3)",
+)
+BUDGET_FIELDS = (
+    "workers",
+    "total_steps",
+    "depth_size",
+    "elevation_cells",
+    "lstm_size",
+    "physics_hz",
+    "eval_episodes",
+)
+
+
+def deviations(config: A3cRoughTerrainConfig, paper: A3cRoughTerrainConfig) -> list[str]:
+    """The deviations every measurement of ``config``'s agents carries: the standing ones and
+    each budget field that differs from the paper profile's, with both values."""
+    out = list(STANDING_DEVIATIONS)
+    smaller = [
+        f"{name} {_text(getattr(config, name))} vs {_text(getattr(paper, name))}"
+        for name in BUDGET_FIELDS
+        if getattr(config, name) != getattr(paper, name)
+    ]
+    if smaller:
+        out.append(
+            f"this profile's budget vs the paper profile's (deviation 5): {', '.join(smaller)}"
+        )
+    return out
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, tuple):
+        return f"{len(value)}" if value and isinstance(value[0], int) else str(value)
+    return f"{value:,}" if isinstance(value, int) else f"{value:g}"
+
+
+# --- training --------------------------------------------------------------------------------
+
+
+def training_curves(episodes: pd.DataFrame, window: int, points: int = 60) -> pd.DataFrame:
+    """Per seed, the return, the steps and the success of its training episodes (in the
+    order they ended, all workers together) averaged over the last ``window`` episodes, read
+    at ``points`` episode counts common to every seed (up to the fewest episodes a seed has);
+    columns ``seed``, ``episode``, ``return``, ``steps``, ``success``."""
+    ordered = episodes.sort_values("timestep")
+    fewest = int(ordered.groupby("seed").size().min())
+    at = np.unique(np.linspace(min(window, fewest) - 1, fewest - 1, points).astype(int))
+    frames = []
+    for seed, part in ordered.groupby("seed"):
+        part = part.reset_index(drop=True)
+        roll = pd.DataFrame(
+            {
+                "return": part["return"].rolling(window, min_periods=1).mean(),
+                "steps": part["length"].rolling(window, min_periods=1).mean(),
+                "success": (part["outcome"] == "success").rolling(window, min_periods=1).mean(),
+            }
+        )
+        frames.append(roll.iloc[at].assign(seed=seed, episode=at + 1))
+    return pd.concat(frames, ignore_index=True)[["seed", "episode", "return", "steps", "success"]]
+
+
+def training_summary(
+    episodes: pd.DataFrame, records: Sequence[Mapping[str, Any]], last: int
+) -> pd.DataFrame:
+    """Per seed: episodes, env steps, wall time, steps/s, and the return, steps and success of
+    the ``last`` training episodes."""
+    rows = []
+    for r in records:
+        part = episodes[episodes["seed"] == r["seed"]].sort_values("timestep").tail(last)
+        s = r["summary"]
+        rows.append(
+            {
+                "seed": r["seed"],
+                "workers": s["workers"],
+                "episodes": s["episodes"],
+                "env_steps": s["steps"],
+                "wall_s": r["wall_seconds"],
+                "steps_per_s": s["steps"] / r["wall_seconds"],
+                f"return (last {last})": part["return"].mean(),
+                f"steps (last {last})": part["length"].mean(),
+                f"success (last {last})": (part["outcome"] == "success").mean(),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+# --- testing ---------------------------------------------------------------------------------
+
+
+def groups(
+    test: pd.DataFrame, policy: str, condition: str, column: str = "success"
+) -> list[np.ndarray]:
+    """One array of episode values per seed of ``policy`` in ``condition`` (``success``: 1.0
+    for a reached goal)."""
+    part = test[(test["policy"] == policy) & (test["condition"] == condition)]
+    values = part.assign(success=(part["outcome"] == "success").astype(float))
+    return [g[column].to_numpy(float) for _, g in values.groupby("seed")]
+
+
+def table1(test: pd.DataFrame, reported: Mapping[str, Any]) -> pd.DataFrame:
+    """Table I analogue: one row per policy and terrain size, one column per traversability:
+    the success rate with its 95 % CI (two-level bootstrap over seeds and test episodes), and
+    the paper's row beside ours."""
+    rows = []
+    for size in TEST_SIZES_M2:
+        paper = reported["table1"][str(size)]
+        rows.append(
+            {
+                "policy": "paper (Table I)",
+                "size_m2": size,
+                **{f"{round(t * 100)} %": f"{paper[str(t)]:.3f}" for t in TEST_TRAVERSABILITIES},
+                "n": "100 terrains per cell",
+            }
+        )
+        for policy in (VARIANT, "heuristic", "random"):
+            cells, n = {}, ""
+            for t in TEST_TRAVERSABILITIES:
+                g = groups(test, policy, condition_name(size, t))
+                if not g:
+                    continue
+                est = two_level_bootstrap(g)
+                cells[f"{round(t * 100)} %"] = f"{est.value:.3f} [{est.low:.3f}, {est.high:.3f}]"
+                n = est.n
+            if cells:
+                rows.append({"policy": _policy_name(policy), "size_m2": size, **cells, "n": n})
+    return pd.DataFrame(rows)
+
+
+def _policy_name(policy: str) -> str:
+    return {VARIANT: "A3C (ours)", "heuristic": "straight to goal", "random": "random"}[policy]
+
+
+def outcome_shares(test: pd.DataFrame) -> pd.DataFrame:
+    """Per policy and cell: the share of test episodes ending in each of :data:`OUTCOMES`, the
+    mean steps, over every seed's episodes."""
+    rows = []
+    for (policy, condition), part in test.groupby(["policy", "condition"], sort=False):
+        counts = part["outcome"].value_counts()
+        rows.append(
+            {
+                "policy": _policy_name(policy),
+                "condition": condition,
+                **{o: counts.get(o, 0) / len(part) for o in OUTCOMES},
+                "episodes": len(part),
+                "mean_steps": part["steps"].mean(),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
+    """Every claim's metric (the ``metric`` of its rule) from the test episodes."""
+    out: dict[str, Estimate | str] = {}
+    for size in TEST_SIZES_M2:
+        for t in TEST_TRAVERSABILITIES:
+            cond = condition_name(size, t)
+            g = groups(test, VARIANT, cond)
+            out[f"success_{cond}"] = two_level_bootstrap(g) if g else f"no test episodes in {cond}"
+    a90, a80 = groups(test, VARIANT, "100_90"), groups(test, VARIANT, "100_80")
+    out["trend_100_90_minus_80"] = two_level_difference(a90, a80)
+    out["size_400_minus_100_90"] = two_level_difference(groups(test, VARIANT, "400_90"), a90)
+    out["gain_over_heuristic_100_90"] = two_level_difference(
+        a90, groups(test, "heuristic", "100_90")
+    )
+    agent = test[test["policy"] == VARIANT]
+    out["action_time_s"] = two_level_bootstrap(
+        [g["action_time_s"].to_numpy(float) for _, g in agent.groupby("seed")]
+    )
+    failed = agent[agent["outcome"] != "success"]
+    stuck = [(g["outcome"] == "stuck").to_numpy(float) for _, g in failed.groupby("seed")]
+    out["stuck_share_of_failures"] = (
+        two_level_bootstrap(stuck) if stuck else "no failed test episode"
+    )
+    return out
+
+
+def judge_claims(
+    claims: Mapping[str, Claim], measured: Mapping[str, Estimate | str], used: Sequence[str]
+) -> list[Row]:
+    """Every claim judged by its rule on ``measured[rule.metric]``; a text there is why it is
+    not tested. The workbook's own bar (learning_beats_heuristic) carries no deviations: it
+    compares two policies on the same terrains."""
+    rows = []
+    for claim in claims.values():
+        rule = claim.rule
+        if not rule.testable:
+            rows.append(assess(claim, None))
+            continue
+        got = measured.get(rule.metric, f"this notebook computes no {rule.metric}")
+        dev = () if claim.id == "learning_beats_heuristic" else used
+        if isinstance(got, Estimate):
+            rows.append(assess(claim, got, dev))
+        else:
+            rows.append(assess(claim, None, dev, missing=got))
+    return rows
+
+
+def likely_causes(
+    rows: Sequence[Row],
+    summary: pd.DataFrame,
+    shares: pd.DataFrame,
+    config: A3cRoughTerrainConfig,
+    paper: A3cRoughTerrainConfig,
+) -> dict[str, str]:
+    """The likely cause of every claim not reproduced, assembled from the measurements."""
+    episodes = int(summary["episodes"].mean()) if len(summary) else 0
+    ours = shares[shares["policy"] == _policy_name(VARIANT)]
+    worst = ours.set_index("condition")[list(OUTCOMES[1:])].mean().idxmax() if len(ours) else ""
+    budget = (
+        f"quick trains {config.total_steps:,} env steps ({episodes:,} episodes per seed on "
+        f"average) against the paper's ~22,000 episodes ({paper.total_steps:,} steps at the "
+        f"paper profile), with a {config.lstm_size}-unit LSTM on {config.depth_size} px depth "
+        f"and {config.elevation_cells}-cell maps"
+    )
+    causes = {}
+    for row in rows:
+        if row.verdict.verdict != "not reproduced":
+            continue
+        cid = row.claim.id
+        if cid.startswith("success_") or cid in ("learning_beats_heuristic", "robust_to_size"):
+            causes[cid] = f"{budget}; the commonest failure of our agent is '{worst}'"
+        elif cid == "traversability_trend":
+            causes[cid] = (
+                f"{budget}; at this budget the agent's success is low at every traversability"
+            )
+        elif cid == "stuck_is_the_failure_mode":
+            causes[cid] = f"our agent's commonest failure is '{worst}', not getting stuck"
+        else:
+            causes[cid] = budget
+    return causes
+
+
+SEEN = {
+    "success": "section 5 (Table I analogue) and the failure breakdown of section 6",
+    "traversability": "section 5 (Table I analogue)",
+    "robust": "section 5 (Table I analogue)",
+    "action": "section 7 (timing and throughput)",
+    "stuck": "section 6 (failure breakdown)",
+    "convergence": "section 4 (Figs. 5-6 analogues)",
+    "learning": "section 5 (Table I analogue, baseline rows)",
+}
+"""Where the notebook shows a claim's evidence, by the first word of the claim's id."""
+
+
+# --- throughput ------------------------------------------------------------------------------
+
+
+def time_split(records: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
+    """Per training run and worker: the share of its time spent stepping the env, choosing
+    actions and learning, and its env steps per second of its own time."""
+    rows = []
+    for r in records:
+        s = r["summary"]
+        for rank, sec in enumerate(s["seconds_per_worker"]):
+            total = sec["env_s"] + sec["act_s"] + sec["learn_s"]
+            rows.append(
+                {
+                    "seed": r["seed"],
+                    "worker": rank,
+                    "env share": sec["env_s"] / total,
+                    "acting share": sec["act_s"] / total,
+                    "learner share": sec["learn_s"] / total,
+                    "busy_s": total,
+                }
+            )
+    return pd.DataFrame(rows)

@@ -1,0 +1,197 @@
+"""The typed config of a3c_rough_terrain, its profiles, the paper's constants and the typed run
+parameters; the only module of the paper :mod:`roughnav.registry` imports, so it imports
+nothing heavy.
+
+Sources cited in the fields: "Sec." / "Table" / "Fig." / "eq." are the paper
+(papers/a3c_rough_terrain.yaml); "Mnih" is the A3C paper the authors follow (Mnih et al., ICML
+2016) for what they leave unstated. No public code exists for this paper.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from roughnav.config import SEED_BOUNDS, Paper, PaperConfig, ParameterError, TrainParams, param
+
+PAPER_ID = "a3c_rough_terrain"
+TRAIN_SIZE_M = 10.0
+"""Side of the training terrains (m): 100 m² (Sec. III-C)."""
+TEST_SIZES_M2 = (100, 400)
+"""Table I's terrain areas (m²); a square terrain of side sqrt(area)."""
+TEST_TRAVERSABILITIES = (0.9, 0.85, 0.8)
+"""Table I's traversable fractions."""
+CONTROL_PERIOD = 0.2
+"""Seconds one primitive action is held (unstated in the paper; ours, the same at every
+profile: it is part of the task)."""
+STUCK_SECONDS = 5.0
+"""Stuck: the base moved less than 5 cm over this long (unstated; ours: long enough for a
+half turn in place at 0.8 rad/s, 3.9 s)."""
+MAX_STEPS = 600
+"""n_m, the steps after which an episode ends as a time-out (Sec. III-C)."""
+TEST_SEED = 900_000
+"""Test episode k of a condition resets with seed TEST_SEED + k: fresh terrains, disjoint from
+every training seed (a worker's seed is ``seed * 1000 + rank``), the same for every policy."""
+POLICIES = ("a3c", "heuristic", "random")
+"""What the test tables compare: the trained agent, the straight-to-goal heuristic, random."""
+
+
+def condition_name(size_m2: int, traversability: float) -> str:
+    """``100_90``: Table I's cell of ``size_m2`` m² at ``traversability``."""
+    return f"{size_m2}_{round(traversability * 100)}"
+
+
+@dataclass(frozen=True)
+class A3cRoughTerrainConfig(PaperConfig):
+    """A3C-LSTM navigation of a Jaguar 4x4 over unknown generated rough terrain."""
+
+    seeds: tuple[int, ...] = param(
+        (0, 1, 2, 3, 4),
+        "independent training seeds",
+        "unstated (one training reported); five as rliable recommends",
+        budget=True,
+        **SEED_BOUNDS,
+    )
+    workers: int = param(
+        9,
+        "asynchronous worker processes per training run, each with its own terrain",
+        "Sec. III-C: nine agent threads; quick runs two (this machine has two cores)",
+        budget=True,
+        at_least=1,
+        at_most=64,
+    )
+    total_steps: int = param(
+        4_600_000,
+        "environment steps per training run, all workers together",
+        "Figs. 5-6: converging near 22,000 episodes of about 208 steps (4.6M steps)",
+        budget=True,
+    )
+    depth_size: int = param(
+        84,
+        "side of the square depth image (pixels)",
+        "Sec. III-B-3: 84 x 84; quick 32 (stated as a deviation)",
+        budget=True,
+        at_least=24,
+        at_most=128,
+    )
+    elevation_cells: int = param(
+        84,
+        "side of the robot-centred elevation map (cells over 4 m)",
+        "Sec. III-B-3: 84 x 84; quick 48, the smallest the branch's kernels accept",
+        budget=True,
+        at_least=48,
+        at_most=128,
+    )
+    lstm_size: int = param(
+        256,
+        "hidden size of the LSTM",
+        "unstated; Mnih's 256; quick 128 (stated as a deviation)",
+        budget=True,
+        at_least=8,
+        at_most=1024,
+    )
+    t_max: int = param(60, "steps per update (or to a terminal state)", "Sec. III-C", at_least=1)
+    gamma: float = param(0.99, "discount Gamma (eq. 2)", "Sec. III-C", above=0, below=1)
+    entropy_coef: float = param(0.01, "entropy weight zeta (eq. 1)", "Sec. III-C", at_least=0)
+    value_coef: float = param(
+        0.5, "weight of the value loss (eq. 3) beside the policy loss", "unstated; Mnih", above=0
+    )
+    learning_rate: float = param(1e-4, "RMSprop learning rate", "Sec. III-C", above=0, at_most=1)
+    rms_alpha: float = param(
+        0.99, "RMSprop's decay of its squared-gradient average", "unstated; Mnih", above=0, below=1
+    )
+    rms_eps: float = param(
+        1e-5,
+        "RMSprop's epsilon",
+        "unstated; ours, chosen on validation seeds (Mnih's 0.1 left the 1e-4 steps too small "
+        "to learn inside quick's budget)",
+        above=0,
+        at_most=1,
+    )
+    max_grad_norm: float = param(
+        40.0, "each worker's gradient norm is clipped to this", "unstated; common A3C practice",
+        above=0,
+    )  # fmt: skip
+    train_traversability: tuple[float, ...] = param(
+        (0.7, 0.9),
+        "(low, high): every training terrain draws its traversable fraction from this range",
+        "Sec. III-C: 70-90 %",
+        above=0,
+        below=1,
+        min_items=2,
+    )
+    physics_hz: float = param(
+        240.0,
+        "PyBullet physics steps per second (the control period stays 0.2 s)",
+        "unstated (Gazebo's default 1000 Hz); quick 60 Hz, which buys env steps",
+        budget=True,
+        at_least=30,
+        at_most=1000,
+    )
+    eval_episodes: int = param(
+        100,
+        "test episodes per agent and Table I cell (each a fresh terrain)",
+        "Sec. IV: 600 terrains over the six cells",
+        budget=True,
+    )
+
+    PROFILES: ClassVar = {
+        "smoke": {
+            "seeds": (0,),
+            "workers": 1,
+            "total_steps": 300,
+            "depth_size": 32,
+            "elevation_cells": 48,
+            "lstm_size": 16,
+            "physics_hz": 60.0,
+            "eval_episodes": 2,
+        },
+        "quick": {
+            "seeds": (0, 1, 2),
+            "workers": 2,
+            "total_steps": 150_000,
+            "depth_size": 32,
+            "elevation_cells": 48,
+            "lstm_size": 128,
+            "physics_hz": 60.0,
+            "eval_episodes": 40,
+        },
+        "paper": {},
+    }
+    HEADLINE: ClassVar[str] = "success_100_90"
+
+    def validate(self) -> None:
+        super().validate()
+        low, high, *rest = self.train_traversability
+        if rest or not low <= high:
+            raise ParameterError("train_traversability", "must be (low, high) with low <= high")
+
+
+@dataclass(frozen=True)
+class A3cRoughTerrainParams(TrainParams):
+    """The parameters of one training run (``spec.params``, recorded in its train.json): the
+    config's training fields."""
+
+    workers: int
+    depth_size: int
+    elevation_cells: int
+    lstm_size: int
+    t_max: int
+    gamma: float
+    entropy_coef: float
+    value_coef: float
+    learning_rate: float
+    rms_alpha: float
+    rms_eps: float
+    max_grad_norm: float
+    train_traversability: tuple[float, float]
+    physics_hz: float
+
+
+PAPER = Paper(
+    PAPER_ID,
+    "Zhang et al.: A3C over unknown rough terrain",
+    A3cRoughTerrainConfig,
+    evaluator=f"roughnav.papers.{PAPER_ID}.evaluate:evaluate_cli",
+)
+"""This paper's entry in the book (:mod:`roughnav.registry` finds it here)."""

@@ -1,0 +1,199 @@
+"""3-D replays of episodes in meshcat, exported as one static HTML file that opens in any
+browser without a server (three.js inlined; the scene and its animation embedded).
+
+A replay is a scene (a terrain mesh or a ground plane, boxes and cylinders for obstacles, the
+goal) plus bodies that move (a vehicle box) along recorded poses, with the path drawn as a
+line. Nothing here knows a paper: any notebook passes its poses and its world, e.g.::
+
+    replay = Replay()
+    replay.terrain(heights, extent)              # or replay.ground(size)
+    replay.goal(goal_xy, z)
+    replay.vehicle(poses, dt, size=(0.6, 0.5, 0.3))
+    replay.save(out, "replay")
+
+The meshcat :class:`~meshcat.Visualizer` is driven through a window that records its commands
+instead of sending them to a server, so no process or port is opened.
+"""
+
+from __future__ import annotations
+
+import base64
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import meshcat
+import meshcat.animation
+import meshcat.geometry as g
+import meshcat.transformations as tf
+import numpy as np
+import umsgpack
+
+from roughnav.results import out_path
+
+_VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+_PAGE = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title>
+<style>body {{margin: 0;}} #meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}
+#caption {{position: absolute; left: 1em; top: 1em; font: 14px sans-serif; color: #222;
+background: rgba(255, 255, 255, 0.8); padding: 0.4em 0.6em; max-width: 40em;}}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="caption">{caption}</div>
+<script>{viewer}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var commands = [{commands}];
+commands.forEach(function (c) {{
+  var raw = atob(c), bytes = new Uint8Array(raw.length);
+  for (var i = 0; i < raw.length; i++) bytes[i] = raw.charCodeAt(i);
+  viewer.handle_command_bytearray(bytes);
+}});
+</script>
+</body>
+</html>
+"""
+
+
+class _RecordingWindow:
+    """A meshcat window that keeps every command, packed as the server would forward it."""
+
+    def __init__(self) -> None:
+        self.commands: list[bytes] = []
+
+    def send(self, command: Any) -> None:
+        self.commands.append(umsgpack.packb(command.lower()))
+
+
+def terrain_mesh(
+    heights: np.ndarray, extent: Sequence[float], stride: int = 1
+) -> g.TriangularMeshGeometry:
+    """A heightfield as a triangle mesh: ``heights[j, i]`` at x = ``xs[i]``, y = ``ys[j]`` over
+    ``extent`` (x_min, x_max, y_min, y_max), every ``stride``-th sample."""
+    h = np.asarray(heights, dtype=np.float64)[::stride, ::stride]
+    ny, nx = h.shape
+    x_min, x_max, y_min, y_max = extent
+    xs, ys = np.linspace(x_min, x_max, nx), np.linspace(y_min, y_max, ny)
+    xx, yy = np.meshgrid(xs, ys)
+    vertices = np.column_stack([xx.ravel(), yy.ravel(), h.ravel()])
+    idx = np.arange(nx * ny).reshape(ny, nx)
+    a, b = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel()
+    c, d = idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
+    faces = np.concatenate([np.column_stack([a, b, d]), np.column_stack([a, d, c])])
+    return g.TriangularMeshGeometry(vertices, faces)
+
+
+def height_colours(z: np.ndarray) -> np.ndarray:
+    """Vertex colours from low (blue-grey) to high (sand), for a mesh's heights ``z``."""
+    t = (z - z.min()) / max(float(np.ptp(z)), 1e-9)
+    low, high = np.array([0.35, 0.42, 0.55]), np.array([0.85, 0.75, 0.55])
+    return (low + t[:, None] * (high - low)).astype(np.float32)
+
+
+class Replay:
+    """One episode's scene and animation; :meth:`save` writes the static HTML page."""
+
+    def __init__(self) -> None:
+        self.window = _RecordingWindow()
+        self.vis = meshcat.Visualizer(window=self.window)
+        self.vis["/Background"].set_property("top_color", [0.9, 0.93, 1.0])
+        self.vis["/Background"].set_property("bottom_color", [1.0, 1.0, 1.0])
+        self.frames = 0
+
+    @property
+    def commands(self) -> int:
+        """How many meshcat commands the page replays."""
+        return len(self.window.commands)
+
+    def terrain(self, heights: np.ndarray, extent: Sequence[float], stride: int = 1) -> None:
+        """The ground as a heightfield mesh, coloured by height."""
+        mesh = terrain_mesh(heights, extent, stride)
+        colours = height_colours(mesh.vertices[:, 2])
+        mesh = g.TriangularMeshGeometry(mesh.vertices, mesh.faces, color=colours)
+        material = g.MeshLambertMaterial(vertexColors=True)
+        self.vis["world/terrain"].set_object(mesh, material)
+
+    def ground(self, size: Sequence[float], centre: Sequence[float] = (0.0, 0.0)) -> None:
+        """A flat floor of ``size`` (x, y) m around ``centre``."""
+        self.vis["world/ground"].set_object(
+            g.Box([size[0], size[1], 0.01]), g.MeshLambertMaterial(color=0xB0B0A8)
+        )
+        self.vis["world/ground"].set_transform(tf.translation_matrix([*centre, -0.005]))
+
+    def box(
+        self,
+        name: str,
+        centre: Sequence[float],
+        size: Sequence[float],
+        yaw: float = 0.0,
+        colour: int = 0x7A6A5A,
+    ) -> None:
+        """A static box obstacle."""
+        node = self.vis[f"world/obstacles/{name}"]
+        node.set_object(g.Box(list(size)), g.MeshLambertMaterial(color=colour))
+        node.set_transform(tf.translation_matrix(list(centre)) @ tf.rotation_matrix(yaw, [0, 0, 1]))
+
+    def goal(self, xy: Sequence[float], z: float, radius: float = 0.5) -> None:
+        """The goal: a translucent green disc of ``radius`` m and a marker post."""
+        node = self.vis["world/goal"]
+        node.set_object(
+            g.Cylinder(0.05, radius),
+            g.MeshLambertMaterial(color=0x2CA02C, opacity=0.5, transparent=True),
+        )
+        # meshcat's cylinder stands along y: turn it upright
+        node.set_transform(
+            tf.translation_matrix([xy[0], xy[1], z + 0.03])
+            @ tf.rotation_matrix(math.pi / 2, [1, 0, 0])
+        )
+
+    def path(self, points: np.ndarray, colour: int = 0xD62728, lift: float = 0.05) -> None:
+        """The driven path as a line through ``points`` (N, 3), ``lift`` m above them."""
+        pts = np.asarray(points, dtype=np.float32).copy()
+        pts[:, 2] += lift
+        self.vis["world/path"].set_object(
+            g.Line(g.PointsGeometry(pts.T), g.LineBasicMaterial(color=colour, linewidth=3))
+        )
+
+    def vehicle(
+        self,
+        poses: np.ndarray,
+        dt: float,
+        size: Sequence[float] = (0.6, 0.5, 0.3),
+        colour: int = 0x1F77B4,
+        rate: int = 30,
+    ) -> None:
+        """A box of ``size`` (m) driven along ``poses`` (N, 4: x, y, z of its base, yaw), one
+        pose every ``dt`` s, as a meshcat animation played at ``rate`` frames per second."""
+        poses = np.asarray(poses, dtype=float)
+        node = self.vis["world/vehicle"]
+        node.set_object(g.Box(list(size)), g.MeshLambertMaterial(color=colour))
+        anim = meshcat.animation.Animation(default_framerate=rate)
+        per_pose = dt * rate
+        for k, (x, y, z, yaw) in enumerate(poses):
+            with anim.at_frame(self.vis, round(k * per_pose)) as frame:
+                frame["world/vehicle"].set_transform(
+                    tf.translation_matrix([x, y, z + size[2] / 2])
+                    @ tf.rotation_matrix(yaw, [0, 0, 1])
+                )
+        self.frames = round((len(poses) - 1) * per_pose) + 1
+        self.vis.set_animation(anim, play=True, repetitions=1000)
+
+    def html(self, title: str = "roughnav replay", caption: str = "") -> str:
+        """The page: the viewer's script, then every recorded command."""
+        commands = ",".join(f'"{base64.b64encode(c).decode()}"' for c in self.window.commands)
+        return _PAGE.format(
+            title=title, caption=caption, viewer=_VIEWER_JS.read_text(), commands=commands
+        )
+
+    def save(
+        self, out_dir: str | Path, name: str, title: str = "roughnav replay", caption: str = ""
+    ) -> Path:
+        """Write the static HTML page ``<out_dir>/<name>.html`` atomically; returns its path."""
+        target = out_path(out_dir, f"{name}.html")
+        tmp = target.with_name(f".{target.name}.tmp")
+        tmp.write_text(self.html(title, caption), encoding="utf-8")
+        tmp.replace(target)
+        return target

@@ -1,0 +1,150 @@
+"""a3c_rough_terrain: the run's env, the baselines by hand, the test loop's determinism, the
+Table I estimates on a hand-made table, the training curves' window, and the trainer's
+record on a tiny run."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from roughnav import registry
+from roughnav.evaluation import two_level_bootstrap
+from roughnav.experiment import Progress
+from roughnav.papers.a3c_rough_terrain import analysis, evaluate, train
+from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, STUCK_SECONDS
+
+SMOKE = registry.resolve("a3c_rough_terrain", "smoke")
+
+
+def small_env(**kwargs):
+    return train.make_env(depth_size=32, elevation_cells=48, physics_hz=60.0, **kwargs)
+
+
+def test_the_run_env_holds_each_primitive_for_the_control_period():
+    env = small_env(traversability=0.9)
+    assert env.world.control_dt == pytest.approx(CONTROL_PERIOD)
+    assert env.task.stuck_steps == round(STUCK_SECONDS / CONTROL_PERIOD)
+    assert env.max_steps == 600
+    check_env(env, skip_render_check=True)
+    env.close()
+
+
+def test_a_physics_rate_that_does_not_divide_the_control_period_is_refused():
+    with pytest.raises(ValueError, match="physics_hz"):
+        train.make_env(physics_hz=47.0)
+
+
+def test_training_terrains_draw_their_traversability_from_the_range():
+    env = small_env(traversability=(0.7, 0.9))
+    drawn = set()
+    for seed in range(4):
+        env.reset(seed=seed)
+        drawn.add(round(env.traversability, 6))
+        assert 0.7 <= env.traversability <= 0.9
+    assert len(drawn) == 4
+    env.close()
+
+
+@pytest.mark.parametrize(
+    ("bearing", "action"),
+    [
+        (0.5, evaluate.LEFT),
+        (-0.5, evaluate.RIGHT),
+        (0.1, evaluate.FORWARD),
+        (-0.19, evaluate.FORWARD),
+    ],
+)
+def test_the_heuristic_turns_toward_the_goal_then_drives(bearing, action):
+    obs = {"orientation": np.array([0.0, 0.0, bearing / math.pi], dtype=np.float32)}
+    assert evaluate.HeuristicPolicy(tolerance=0.2).act(obs) == action
+
+
+def test_the_random_policy_is_reproducible_per_episode_seed():
+    a, b = evaluate.RandomPolicy(), evaluate.RandomPolicy()
+    a.reseed(7)
+    b.reseed(7)
+    assert [a.act(None) for _ in range(20)] == [b.act(None) for _ in range(20)]
+
+
+def test_the_same_test_episode_is_the_same_for_every_call():
+    kwargs = {"depth_size": 32, "elevation_cells": 48, "physics_hz": 60.0, "first": 3}
+    one = evaluate.run_episodes(evaluate.HeuristicPolicy(), 100, 0.9, 2, **kwargs)
+    two = evaluate.run_episodes(evaluate.HeuristicPolicy(), 100, 0.9, 2, **kwargs)
+    cols = ["episode", "outcome", "steps", "start_distance_m", "final_distance_m", "path_m"]
+    pd.testing.assert_frame_equal(one[cols], two[cols])
+    assert list(one["episode"]) == [3, 4]
+    assert set(one["outcome"]) <= set(evaluate.OUTCOMES)
+
+
+def _table(rows):
+    return pd.DataFrame(
+        [
+            {"policy": p, "seed": s, "condition": c, "outcome": o, "steps": 10, "action_time_s": t}
+            for p, s, c, o, t in rows
+        ]
+    )
+
+
+def test_the_claim_estimates_on_a_hand_made_table():
+    rows = []
+    for seed, wins in ((0, 3), (1, 1)):  # seed 0: 3 of 4 in 100_90; seed 1: 1 of 4
+        rows += [
+            ("a3c", seed, "100_90", "success" if k < wins else "stuck", 0.002) for k in range(4)
+        ]
+        rows += [("a3c", seed, "100_80", "success" if k < 1 else "flip", 0.004) for k in range(4)]
+    rows += [("heuristic", 0, "100_90", "success" if k < 1 else "stuck", 0.0) for k in range(4)]
+    for cond in ("100_85", "400_90", "400_85", "400_80"):
+        rows += [("a3c", s, cond, "timeout", 0.003) for s in (0, 1)]
+    est = analysis.claim_estimates(_table(rows))
+    assert est["success_100_90"].value == pytest.approx(0.5)  # mean of 0.75 and 0.25
+    assert est["trend_100_90_minus_80"].value == pytest.approx(0.25)
+    assert est["gain_over_heuristic_100_90"].value == pytest.approx(0.25)
+    assert est["size_400_minus_100_90"].value == pytest.approx(-0.5)
+    # failed episodes per seed: seed 0 has 1 stuck, 3 flips and 4 time-outs; seed 1 3, 3, 4
+    seed0 = [1.0] * 1 + [0.0] * 3 + [0.0] * 4
+    seed1 = [1.0] * 3 + [0.0] * 3 + [0.0] * 4
+    expected = two_level_bootstrap([np.array(seed0), np.array(seed1)])
+    assert est["stuck_share_of_failures"].value == pytest.approx(expected.value)
+    # per seed (4 x 2 ms + 4 x 4 ms + 8 x 3 ms) / 16 episodes = 3 ms
+    assert est["action_time_s"].value == pytest.approx(0.003)
+
+
+def test_training_curves_average_the_last_window_at_common_episode_counts():
+    episodes = pd.DataFrame(
+        {
+            "seed": [0] * 6 + [1] * 4,
+            "timestep": list(range(6)) + list(range(4)),
+            "return": [0, 1, 2, 3, 4, 5, 10, 10, 10, 10],
+            "length": [5] * 10,
+            "outcome": ["stuck"] * 10,
+        }
+    )
+    curves = analysis.training_curves(episodes, window=2, points=3)
+    # seed 1 has 4 episodes: read at episodes 2..4 for both seeds
+    assert sorted(set(curves["episode"])) == [2, 3, 4]
+    seed0 = curves[curves["seed"] == 0].set_index("episode")["return"]
+    assert seed0.to_dict() == {2: 0.5, 3: 1.5, 4: 2.5}
+
+
+def test_a_tiny_training_run_writes_its_policy_and_log(tmp_path):
+    spec = train.run_specs(SMOKE, tmp_path)[0]
+    progress = Progress()
+    summary = train.train(spec, tmp_path, progress)
+    assert (tmp_path / train.POLICY_FILE).exists()
+    log = pd.read_csv(tmp_path / "episodes.csv")
+    assert list(log.columns) == list(train.EPISODE_COLUMNS)
+    assert summary["steps"] >= SMOKE.total_steps and progress.local == summary["steps"]
+    assert set(summary["seconds_per_worker"][0]) == {"env_s", "act_s", "learn_s"}
+    policy = evaluate.load_policy("a3c", tmp_path / train.POLICY_FILE)
+    table = evaluate.run_episodes(
+        policy,
+        100,
+        0.9,
+        1,
+        depth_size=SMOKE.depth_size,
+        elevation_cells=SMOKE.elevation_cells,
+        physics_hz=60.0,
+    )
+    assert len(table) == 1 and table["action_time_s"].iloc[0] > 0
