@@ -103,8 +103,9 @@ config.table()
 #    LSTM, for a small fraction of the paper's ~22,000 episodes, at 60 Hz physics;
 #    `paper` trains 9 workers at 84 × 84 with a 256-unit LSTM at 240 Hz for 4.6M steps.
 #    The convolution layers keep the paper's filters and kernels at every profile.
-# 6. **Optimiser.** RMSprop with ε = 1e-5 (unstated in the paper; Mnih et al.'s 0.1 makes
-#    1e-4 steps too small to learn at all inside our budgets); gradient norms clipped at 40.
+# 6. **Optimiser.** RMSprop with ε = 1e-5 (unstated in the paper; Mnih et al.'s 0.1 damps
+#    every step whose gradient RMS is below 0.1, and eq. 4's rewards are small); gradient
+#    norms clipped at 40 (unstated; common A3C practice).
 # 7. **Seeds.** The paper reports one training; we train several seeds and judge with a
 #    two-level bootstrap over seeds and test episodes.
 #
@@ -271,9 +272,9 @@ print(
 )
 
 # %% [markdown]
-# With more cores each added worker brings its own env and learner: throughput grows with the
-# worker count until the shared weights' updates contend (Hogwild, no lock); on this 2-core
-# machine two workers are the most that run side by side.
+# This machine has 2 cores, so two workers are the most that run side by side here; the
+# paper profile's 9 workers want 9 cores, and how throughput scales past 2 is not measured in
+# this notebook.
 #
 # ## 8. Figs. 7–8 analogues: a path over the terrain, and a 3-D replay
 #

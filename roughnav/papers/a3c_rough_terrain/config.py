@@ -103,8 +103,8 @@ class A3cRoughTerrainConfig(PaperConfig):
     rms_eps: float = param(
         1e-5,
         "RMSprop's epsilon",
-        "unstated; ours, chosen on validation seeds (Mnih's 0.1 left the 1e-4 steps too small "
-        "to learn inside quick's budget)",
+        "unstated; ours: 1e-5 keeps RMSprop's steps scale-free (Mnih's 0.1 damps every step "
+        "whose gradient RMS is below 0.1, and eq. 4's rewards are small)",
         above=0,
         at_most=1,
     )
@@ -147,14 +147,14 @@ class A3cRoughTerrainConfig(PaperConfig):
             "eval_episodes": 2,
         },
         "quick": {
-            "seeds": (0, 1, 2),
+            "seeds": (0, 1),
             "workers": 2,
-            "total_steps": 150_000,
+            "total_steps": 60_000,
             "depth_size": 32,
             "elevation_cells": 48,
             "lstm_size": 128,
             "physics_hz": 60.0,
-            "eval_episodes": 40,
+            "eval_episodes": 20,
         },
         "paper": {},
     }
