@@ -2,7 +2,11 @@
 Table I estimates on a hand-made table, the training curves' window, and the trainer's
 record on a tiny run."""
 
+import json
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -11,7 +15,7 @@ from gymnasium.utils.env_checker import check_env
 
 from roughnav import registry
 from roughnav.evaluation import two_level_bootstrap
-from roughnav.experiment import Progress
+from roughnav.experiment import AGENTS_DIR, Progress, run_all
 from roughnav.papers.a3c_rough_terrain import analysis, evaluate, train
 from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, STUCK_SECONDS
 
@@ -148,3 +152,41 @@ def test_a_tiny_training_run_writes_its_policy_and_log(tmp_path):
         physics_hz=60.0,
     )
     assert len(table) == 1 and table["action_time_s"].iloc[0] > 0
+
+
+def _cli(*args, env=None):
+    return subprocess.run(
+        [sys.executable, "-m", "roughnav", "evaluate", "a3c_rough_terrain", *args],
+        capture_output=True, text=True, timeout=120, env=env,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--size", "100"], "size: --size and --traversability go together"),
+        (["--env", "100_90", "--size", "100", "--traversability", "0.9"], "env: give --env"),
+        (["--size", "300", "--traversability", "0.9"], "env: unknown '300_90'; allowed: 100_90"),
+        (["--env", "100_90", "--agent", "ppo"], "agent: unknown 'ppo'; allowed: a3c"),
+    ],
+)
+def test_evaluate_cli_errors_are_one_line_exit_2(args, message):
+    proc = _cli(*args)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1 and message in proc.stderr
+
+
+def test_evaluate_cli_tests_every_saved_seed_in_a_table_i_cell(tmp_path):
+    root = tmp_path / "repo"
+    agents = root / "results" / "a3c_rough_terrain" / "smoke" / AGENTS_DIR
+    run_all(train.run_specs(SMOKE, agents), processes=1, progress=False)
+    env = {**os.environ, "ROUGHNAV_ROOT": str(root)}
+    proc = _cli("--profile", "smoke", "--size", "100", "--traversability", "0.9",
+                "--episodes", "2", "--seed", "5", "--json", env=env)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout)
+    assert result["env"] == "100_90" and result["episodes_per_seed"] == 2
+    [(name, seed0)] = result["per_seed"].items()
+    assert name == "seed0"
+    rates = [seed0[f"{o}_rate"] for o in evaluate.OUTCOMES]
+    assert sum(rates) == pytest.approx(1.0) and seed0["success_rate"] in (0.0, 0.5, 1.0)
