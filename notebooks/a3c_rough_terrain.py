@@ -45,7 +45,7 @@ import pandas as pd
 import torch
 from IPython.display import Markdown, display
 
-from roughnav import registry, verdicts
+from roughnav import registry, sweep_merge, verdicts
 from roughnav.experiment import AGENTS_DIR, load_episodes, run_all
 from roughnav.papers.a3c_rough_terrain import analysis, evaluate, figures, train
 from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, POLICIES, condition_name
@@ -314,6 +314,21 @@ print(
 )
 
 # %% [markdown]
+# ### More training: the budget sweep
+#
+# How success grows with the training budget is a sweep over `total_steps` —
+# `roughnav sweep a3c_rough_terrain --name budget` (`notebooks/a3c_rough_terrain.sweeps.yaml`);
+# every point runs this notebook at one budget. Here we read its merged table when it exists
+# at this profile (each point's test success per cell, the mean over its seeds).
+
+# %%
+merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "budget", hint=True)
+if merged is not None:
+    budget = analysis.sweep_table(merged, "total_steps")
+    save_table(budget, out, "budget_sweep")
+    display(budget)
+
+# %% [markdown]
 # ## 9. The paper against ours
 #
 # Every claim of `papers/a3c_rough_terrain.yaml`, judged by the rule it carried before the run
@@ -346,6 +361,7 @@ write_metrics(
     },
     headline="success_100_90",
     ci=(headline.low, headline.high),
+    sweep_metrics=analysis.sweep_rows(test),
 )
 causes = analysis.likely_causes(rows, summary, shares, config, paper_config)
 found = [

@@ -231,13 +231,15 @@ def likely_causes(
 ) -> dict[str, str]:
     """The likely cause of every claim not reproduced, assembled from the measurements."""
     episodes = int(summary["episodes"].mean()) if len(summary) else 0
+    trained = summary.filter(like="success (last").mean(axis=None) if len(summary) else 0.0
     ours = shares[shares["policy"] == _policy_name(VARIANT)]
     worst = ours.set_index("condition")[list(OUTCOMES[1:])].mean().idxmax() if len(ours) else ""
     budget = (
-        f"quick trains {config.total_steps:,} env steps ({episodes:,} episodes per seed on "
-        f"average) against the paper's ~22,000 episodes ({paper.total_steps:,} steps at the "
-        f"paper profile), with a {config.lstm_size}-unit LSTM on {config.depth_size} px depth "
-        f"and {config.elevation_cells}-cell maps"
+        f"the agent has not learned yet: its training episodes still reach {trained:.0%} of "
+        f"their goals at the end; quick trains {config.total_steps:,} env steps "
+        f"({episodes:,} episodes per seed on average) against the paper's ~22,000 episodes "
+        f"({paper.total_steps:,} steps at the paper profile), with a {config.lstm_size}-unit "
+        f"LSTM on {config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
     causes = {}
     for row in rows:
@@ -291,3 +293,23 @@ def time_split(records: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
                 }
             )
     return pd.DataFrame(rows)
+
+
+def sweep_rows(test: pd.DataFrame) -> list[dict[str, Any]]:
+    """What a sweep point contributes (``metrics.json``'s ``sweep_metrics``): per policy,
+    seed and Table I cell, the success rate of its test episodes."""
+    rows = []
+    success = test.assign(success=(test["outcome"] == "success").astype(float))
+    for (policy, seed, condition), part in success.groupby(["policy", "seed", "condition"]):
+        rows.append({"metric": f"success_{condition}", "value": float(part["success"].mean()),
+                     "policy": policy, "seed": int(seed)})  # fmt: skip
+    return rows
+
+
+def sweep_table(merged: pd.DataFrame, grid: str) -> pd.DataFrame:
+    """A sweep's merged rows as a table: per grid value and policy, the mean over seeds of
+    each cell's success rate, and the seeds it averages."""
+    mean = merged.pivot_table(index=[grid, "policy"], columns="metric", values="value",
+                              aggfunc="mean")  # fmt: skip
+    seeds = merged.groupby([grid, "policy"])["seed"].nunique().rename("seeds")
+    return mean.join(seeds).reset_index()
