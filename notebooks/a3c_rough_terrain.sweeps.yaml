@@ -6,7 +6,7 @@ sweeps:
   budget:
     profile: quick
     grid:
-      total_steps: [60000, 300000]   # quick's budget, and five times it
+      total_steps: [60000, 240000]   # quick's budget, and four times it
     jobs: 1                          # one point at a time ...
     cpus_per_point: 2                # ... its two workers on the two cores
   seeds_paper:
