@@ -179,7 +179,8 @@ print(
 # episodes a seed ran (at least 10), mean and min–max band over seeds.
 
 # %%
-window = max(10, int(episodes.groupby("seed").size().min()) // 10)
+fewest = int(episodes.groupby("seed").size().min()) if len(episodes) else 0
+window = max(10, fewest // 10)
 curves = analysis.training_curves(episodes, window)
 save_table(curves, out, "training_curves")
 fig = figures.plot_training_curves(curves, window)
@@ -272,13 +273,13 @@ print(
 )
 
 # %% [markdown]
-# This machine has 2 cores, so two workers are the most that run side by side here; the
-# paper profile's 9 workers want 9 cores, and how throughput scales past 2 is not measured in
+# Workers beyond this machine's cores (printed above) share them; the paper profile's 9
+# workers want 9 cores, and how throughput scales past this machine's cores is not measured in
 # this notebook.
 #
 # ## 8. Figs. 7–8 analogues: a path over the terrain, and a 3-D replay
 #
-# Seed 0's first successful test episode on 100 m², 90 % (its first episode if none
+# The first seed's first successful test episode on 100 m², 90 % (its first episode if none
 # succeeded): the top view over the elevation map with start S and goal E, and the height
 # along the path.
 
@@ -299,7 +300,7 @@ replay = Replay()
 replay.terrain(shown["heights"], shown["extent"])
 replay.goal(shown["goal"], shown["goal_z"])
 replay.path(shown["poses"][:, :3])
-replay.vehicle(shown["poses"], CONTROL_PERIOD, size=(0.64, 0.52, 0.25))
+replay.vehicle(shown["poses"], CONTROL_PERIOD, size=(0.70, 0.53, 0.25))  # the Jaguar's chassis
 page = replay.save(
     out,
     "replay_100_90",
@@ -363,7 +364,7 @@ write_metrics(
     ci=(headline.low, headline.high),
     sweep_metrics=analysis.sweep_rows(test),
 )
-causes = analysis.likely_causes(rows, summary, shares, config, paper_config)
+causes = analysis.likely_causes(rows, summary, shares, test, config, paper_config)
 found = [
     verdicts.found_paragraph(
         r, cause=causes.get(r.claim.id), see=analysis.SEEN[r.claim.id.split("_")[0]]

@@ -77,7 +77,8 @@ claims:
       metric: trend_100_90_minus_80
       measure: >-
         success at 90 % minus success at 80 % traversability on 100 m² terrains, the same
-        agents (seeds) on both, seeds and episodes resampled
+        agents on both, the two cells resampled independently (seeds, then episodes; a
+        conservative CI for paired agents)
       comparison: greater
       value: 0.128
       tolerance: 0.03
@@ -89,16 +90,19 @@ claims:
       The success rate holds on terrains four times the training size (400 m² against 100 m²,
       90 % traversable).
     source: "Sec. IV-A, Table I (85.0 against 84.1 %)"
-    paper: "+0.009 (400 m² minus 100 m², 90 %)"
+    paper: "+0.011 ((0.850 - 0.841) / 0.841)"
     rule:
-      metric: size_400_minus_100_90
-      measure: success at 400 m² minus success at 100 m², 90 % traversability, the same agents
+      metric: size_400_over_100_90
+      measure: >-
+        (success at 400 m² - success at 100 m²) / success at 100 m², 90 % traversability, the
+        same agents, the two cells resampled independently; not measured when the agent
+        reaches no goal on 100 m² (nothing to hold)
       comparison: match
       value: 0.0
-      tolerance: 0.1
+      tolerance: 0.15
       reason: >-
-        'robust to size' read as within ten points either way, the tolerance of Table I's
-        cells
+        'robust to size' read as keeping its success within 15 % either way, relative, so that
+        an agent that reaches nothing anywhere cannot pass (the paper's own change is +1 %)
   - id: action_time
     text: The navigation module selects an action in 0.074 s on average.
     source: "Sec. IV-A"
@@ -106,8 +110,9 @@ claims:
     rule:
       metric: action_time_s
       measure: >-
-        wall time of one forward pass of the trained network (observation to action), mean
-        over test steps, on the machine that ran the notebook (CPU, one torch thread)
+        wall time of the trained network choosing an action (observation to action), each
+        test episode's mean per step, averaged over episodes and seeds, on the machine that
+        ran the notebook (CPU, one torch thread)
       comparison: at_most
       value: 0.074
       tolerance: 0.0
@@ -124,8 +129,9 @@ claims:
     rule:
       metric: stuck_share_of_failures
       measure: >-
-        share of the failed test episodes (all six conditions) that end stuck, against flips and
-        time-outs
+        per seed, the share of its failed test episodes (all six cells) that end stuck rather
+        than flipped or timed out, averaged over seeds; judged only for an agent that reaches
+        at least half its goals on 100 m², 90 % (an untrained policy fails in its own ways)
       comparison: at_least
       value: 0.5
       tolerance: 0.1

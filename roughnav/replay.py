@@ -164,9 +164,12 @@ class Replay:
         size: Sequence[float] = (0.6, 0.5, 0.3),
         colour: int = 0x1F77B4,
         rate: int = 30,
+        centre_above_base: float = 0.0,
     ) -> None:
-        """A box of ``size`` (m) driven along ``poses`` (N, 4: x, y, z of its base, yaw), one
-        pose every ``dt`` s, as a meshcat animation played at ``rate`` frames per second."""
+        """A box of ``size`` (m) driven along ``poses`` (N, 4: x, y, z of the robot's base
+        frame, yaw), one pose every ``dt`` s, as a meshcat animation played at ``rate`` frames
+        per second; the box's centre sits ``centre_above_base`` m above the base frame (0 for
+        a robot whose base frame is its chassis centre)."""
         poses = np.asarray(poses, dtype=float)
         node = self.vis["world/vehicle"]
         node.set_object(g.Box(list(size)), g.MeshLambertMaterial(color=colour))
@@ -175,7 +178,7 @@ class Replay:
         for k, (x, y, z, yaw) in enumerate(poses):
             with anim.at_frame(self.vis, round(k * per_pose)) as frame:
                 frame["world/vehicle"].set_transform(
-                    tf.translation_matrix([x, y, z + size[2] / 2])
+                    tf.translation_matrix([x, y, z + centre_above_base])
                     @ tf.rotation_matrix(yaw, [0, 0, 1])
                 )
         self.frames = round((len(poses) - 1) * per_pose) + 1

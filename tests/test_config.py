@@ -48,7 +48,7 @@ HOSTILE = [
     ("net_arch", (64, 0), "must be"),
     ("gamma", 1.0, "must be in (0, 1)"),
     ("train_freq", 0, "must be"),
-    ("seeds", (2**32,), "must be in [0, 4294967296)"),
+    ("seeds", (2**32,), "must be in [0, "),  # 2**32 (SEED_BOUNDS), or a paper's own bound
     ("seeds", (float("inf"),), "expected an integer"),
 ]
 

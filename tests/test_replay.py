@@ -50,5 +50,5 @@ def test_the_page_replays_every_command_drawn(tmp_path):
     [track] = anim["animations"]
     position = next(t for t in track["clip"]["tracks"] if t["name"] == ".position")
     assert [k["time"] for k in position["keys"]] == [0, 6, 12, 18, 24]
-    # the box's centre rides half its height above the recorded base
-    assert position["keys"][1]["value"] == pytest.approx([0.6, 0.5, 0.15])
+    # the box's centre is the recorded base frame (the vehicle's chassis centre)
+    assert position["keys"][1]["value"] == pytest.approx([0.6, 0.5, 0.0])

@@ -91,7 +91,8 @@ class A3CSettings:
     entropy_coef: float = 0.01
     """Zeta, the weight of the entropy term of eq. 1."""
     value_coef: float = 0.5
-    """Weight of the value loss beside the policy loss (unstated; Mnih et al.'s code: 0.5)."""
+    """Weight of the value loss beside the policy loss (unstated; 0.5 as in common A3C code,
+    e.g. ikostrikov/pytorch-a3c)."""
     learning_rate: float = 1e-4
     """RMSprop's learning rate."""
     rms_alpha: float = 0.99
@@ -160,6 +161,35 @@ def a3c_loss(segment: Segment, settings: A3CSettings) -> tuple[torch.Tensor, dic
         "entropy": entropy.item(),
     }
     return loss, parts
+
+
+@dataclass
+class Rollout:
+    """What a worker did in one segment, for :func:`evaluate_rollout`: the recurrent state it
+    started from, the observations it acted on, its actions and rewards, and the bootstrap
+    value after the last step (0 after a terminal state)."""
+
+    state: State
+    observations: list[Any]
+    actions: list[int]
+    rewards: list[float]
+    bootstrap: float
+
+
+def evaluate_rollout(model: Any, rollout: Rollout) -> Segment:
+    """The segment's log-probabilities of the actions taken, entropies and values, computed
+    again with gradients from the state the segment started in (the same weights acted:
+    a worker copies the shared weights only between segments)."""
+    logits, values = unroll(model, rollout.observations, rollout.state)
+    log_p = torch.log_softmax(logits, dim=-1)
+    taken = torch.as_tensor(rollout.actions)
+    return Segment(
+        list(log_p[torch.arange(len(rollout.actions)), taken]),
+        list(-(log_p.exp() * log_p).sum(dim=-1)),
+        list(values),
+        rollout.rewards,
+        rollout.bootstrap,
+    )
 
 
 # --- the shared optimiser ---------------------------------------------------------------------
@@ -237,11 +267,10 @@ class Worker:
         self.episode_return, self.episode_length, self.episodes = 0.0, 0, 0
         self.env_seconds = 0.0
 
-    def segment(self) -> Segment:
-        """Act for up to ``t_max`` steps from where the last segment stopped (sampling without
-        a graph), then evaluate the segment's steps again with gradients for the loss."""
-        start_state, observations, actions, rewards = self.state, [], [], []
-        bootstrap = 0.0
+    def rollout(self) -> Rollout:
+        """Act for up to ``t_max`` steps from where the last segment stopped, sampling from
+        the policy without a graph."""
+        out = Rollout(self.state, [], [], [], 0.0)
         for _ in range(self.settings.t_max):
             with torch.no_grad():
                 logits, _, self.state = self.model.step(self.obs, self.state)
@@ -249,9 +278,9 @@ class Worker:
             t0 = time.perf_counter()
             obs, reward, terminated, truncated, info = self.env.step(action)
             self.env_seconds += time.perf_counter() - t0
-            observations.append(self.obs)
-            actions.append(action)
-            rewards.append(float(reward))
+            out.observations.append(self.obs)
+            out.actions.append(action)
+            out.rewards.append(float(reward))
             self.episode_return += float(reward)
             self.episode_length += 1
             self.obs = obs
@@ -259,33 +288,25 @@ class Worker:
                 if truncated and not terminated:  # a time-out: the state still has a value
                     with torch.no_grad():
                         _, after, _ = self.model.step(obs, self.state)
-                    bootstrap = float(after)
-                self._end_episode(info, terminated)
-                break
-        else:
-            with torch.no_grad():
-                _, after, _ = self.model.step(self.obs, self.state)
-            bootstrap = float(after)
-            self.state = detach_state(self.state)
-        logits, values = unroll(self.model, observations, start_state)
-        log_p = torch.log_softmax(logits, dim=-1)
-        taken = torch.as_tensor(actions)
-        return Segment(
-            list(log_p[torch.arange(len(actions)), taken]),
-            list(-(log_p.exp() * log_p).sum(dim=-1)),
-            list(values),
-            rewards,
-            bootstrap,
-        )
+                    out.bootstrap = float(after)
+                self._end_episode(info, terminated, len(out.rewards))
+                return out
+        with torch.no_grad():
+            _, after, _ = self.model.step(self.obs, self.state)
+        out.bootstrap = float(after)
+        self.state = detach_state(self.state)
+        return out
 
-    def _end_episode(self, info: Mapping[str, Any], terminated: bool) -> None:
+    def _end_episode(self, info: Mapping[str, Any], terminated: bool, pending: int) -> None:
+        """Report the episode that just ended (``pending``: its steps in the current segment,
+        not yet added to the shared count) and start the next one."""
         row = {
             "worker": self.rank,
             "episode": self.episodes,
             "return": self.episode_return,
             "length": self.episode_length,
             "terminated": bool(terminated),
-            "timestep": int(self.shared.steps.value) + self.episode_length,
+            "timestep": int(self.shared.steps.value) + pending,
         }
         for key, value in info.items():
             if isinstance(value, bool | int | float | str | np.bool_ | np.number):
@@ -293,16 +314,22 @@ class Worker:
         self.report(row)
         self.episodes += 1
         self.episode_return, self.episode_length = 0.0, 0
+        t0 = time.perf_counter()
         self.obs, _ = self.env.reset()
+        self.env_seconds += time.perf_counter() - t0
         self.state = self.model.initial_state()
 
     def update(self) -> dict[str, float]:
-        """Copy the shared weights, run one segment, apply its gradient to the shared weights."""
+        """Copy the shared weights, act for one segment, apply its gradient to the shared
+        weights; the time goes to the env (steps and resets), to acting (the forward passes
+        that choose actions) and to learning (the segment's batched forward pass with
+        gradients, the backward pass and the update)."""
         self.model.load_state_dict(self.shared.model.state_dict())
         t0 = time.perf_counter()
         self.env_seconds = 0.0
-        seg = self.segment()
+        rollout = self.rollout()
         t1 = time.perf_counter()
+        seg = evaluate_rollout(self.model, rollout)
         loss, parts = a3c_loss(seg, self.settings)
         self.model.zero_grad(set_to_none=True)
         loss.backward()
@@ -316,8 +343,6 @@ class Worker:
         with self.shared.updates.get_lock():
             self.shared.updates[self.rank] += 1
         t2 = time.perf_counter()
-        # env stepping, acting (the forward passes that choose actions, and the rest of the
-        # segment's bookkeeping), learning (the segment's batched forward, backward, update)
         self.shared.seconds[3 * self.rank] += self.env_seconds
         self.shared.seconds[3 * self.rank + 1] += t1 - t0 - self.env_seconds
         self.shared.seconds[3 * self.rank + 2] += t2 - t1
@@ -359,8 +384,9 @@ class A3CResult:
     updates: list[int]
     """Updates each worker applied to the shared weights."""
     seconds: list[dict[str, float]]
-    """Per worker, its time stepping the env (``env_s``), choosing actions (``act_s``) and
-    learning (``learn_s``: the segment's forward and backward passes and the update)."""
+    """Per worker, its time in the env (``env_s``: steps and resets), choosing actions
+    (``act_s``) and learning (``learn_s``: the segment's batched forward pass with gradients,
+    the backward pass and the update)."""
     wall_seconds: float
     workers: int
 

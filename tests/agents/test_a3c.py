@@ -1,6 +1,7 @@
 """A3C with a recurrent policy: eq. 2's returns and eqs. 1-3's loss on hand-computed segments,
 the shared optimiser, reproducible synchronous training, two real workers updating the shared
-weights, the policy's save/load round-trip, and learning on CartPole."""
+weights, the episode log's step counts, the policy's save/load round-trip, the segment's
+re-evaluation, and learning a memory task (CartPole only drives the plumbing)."""
 
 import math
 
@@ -171,3 +172,52 @@ def test_the_recurrent_policy_learns_to_remember_a_cue():
     correct = [row["correct"] for row in result.episodes]
     assert np.mean(correct[:200]) < 0.65  # chance, at the start
     assert np.mean(correct[-200:]) > 0.9, np.mean(correct[-200:])
+
+
+class FixedLength(gym.Env):
+    """Every episode lasts exactly ``length`` steps; nothing to learn."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
+    action_space = gym.spaces.Discrete(2)
+
+    def __init__(self, length: int = 25) -> None:
+        self.length = length
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(4, np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        return np.zeros(4, np.float32), 0.0, self.t == self.length, False, {}
+
+
+def make_fixed_env(rank):
+    return FixedLength(25)
+
+
+def test_the_episode_log_counts_each_step_once():
+    # episodes of 25 steps over segments of 10: episode k ends at step 25 (k + 1), however
+    # many segments it spans
+    settings = A3CSettings(t_max=10)
+    result = a3c.train(make_fixed_env, make_model, 200, settings=settings, workers=0, seed=0)
+    assert [row["timestep"] for row in result.episodes] == [25 * (k + 1) for k in range(8)]
+    assert all(row["length"] == 25 for row in result.episodes)
+
+
+def test_re_evaluating_a_rollout_gives_the_numbers_it_acted_on():
+    torch.manual_seed(0)
+    model = make_model()
+    rng = np.random.default_rng(0)
+    observations = [rng.uniform(-1, 1, 4).astype(np.float32) for _ in range(6)]
+    start = (torch.randn(1, 32), torch.randn(1, 32))
+    rollout = a3c.Rollout(start, observations, [0, 1, 1, 0, 1, 0], [0.0] * 6, 0.0)
+    seg = a3c.evaluate_rollout(model, rollout)
+    state = start
+    for t, obs in enumerate(observations):
+        logits, value, state = model.step(obs, state)
+        log_p = torch.log_softmax(logits, dim=-1)
+        assert seg.log_probs[t].item() == pytest.approx(log_p[rollout.actions[t]].item())
+        assert seg.values[t].item() == pytest.approx(value.item())
+    assert seg.log_probs[0].requires_grad

@@ -105,7 +105,7 @@ def test_the_claim_estimates_on_a_hand_made_table():
     assert est["success_100_90"].value == pytest.approx(0.5)  # mean of 0.75 and 0.25
     assert est["trend_100_90_minus_80"].value == pytest.approx(0.25)
     assert est["gain_over_heuristic_100_90"].value == pytest.approx(0.25)
-    assert est["size_400_minus_100_90"].value == pytest.approx(-0.5)
+    assert est["size_400_over_100_90"].value == pytest.approx(-1.0)  # (0 - 0.5) / 0.5
     # failed episodes per seed: seed 0 has 1 stuck, 3 flips and 4 time-outs; seed 1 3, 3, 4
     seed0 = [1.0] * 1 + [0.0] * 3 + [0.0] * 4
     seed1 = [1.0] * 3 + [0.0] * 3 + [0.0] * 4
@@ -188,5 +188,29 @@ def test_evaluate_cli_tests_every_saved_seed_in_a_table_i_cell(tmp_path):
     assert result["env"] == "100_90" and result["episodes_per_seed"] == 2
     [(name, seed0)] = result["per_seed"].items()
     assert name == "seed0"
-    rates = [seed0[f"{o}_rate"] for o in evaluate.OUTCOMES]
-    assert sum(rates) == pytest.approx(1.0) and seed0["success_rate"] in (0.0, 0.5, 1.0)
+    # the same two test episodes, run here: the command tested that agent on those terrains
+    policy = evaluate.load_policy("a3c", agents / "a3c" / "seed0" / train.POLICY_FILE)
+    here = evaluate.run_episodes(
+        policy,
+        100,
+        0.9,
+        2,
+        depth_size=SMOKE.depth_size,
+        elevation_cells=SMOKE.elevation_cells,
+        physics_hz=60.0,
+        first=5,
+    )
+    assert seed0["mean_steps"] == here["steps"].mean()
+    for o in evaluate.OUTCOMES:
+        assert seed0[f"{o}_rate"] == (here["outcome"] == o).mean()
+
+
+def test_the_stuck_claim_waits_for_an_agent_that_reaches_half_its_goals():
+    rows = [("a3c", 0, cond, "success" if k == 0 else "stuck", 0.001)
+            for cond in ("100_90", "100_85", "100_80", "400_90", "400_85", "400_80")
+            for k in range(4)]  # fmt: skip
+    rows += [("heuristic", 0, "100_90", "success", 0.0)]
+    est = analysis.claim_estimates(_table(rows))
+    assert est["success_100_90"].value == pytest.approx(0.25)
+    assert isinstance(est["stuck_share_of_failures"], str)
+    assert "under the 50%" in est["stuck_share_of_failures"]

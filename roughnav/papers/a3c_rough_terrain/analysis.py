@@ -27,6 +27,7 @@ STANDING_DEVIATIONS = (
     "Jaguar model (deviation 1)",
     "the elevation map read from the height array, not built by OctoMap and grid_map (deviation 2)",
     "a new generated terrain every training episode, not a pool of 2,000 (deviation 3)",
+    "start and goal 3-8 m apart at both terrain sizes (unstated in the paper, deviation 3)",
 )
 BUDGET_FIELDS = (
     "workers",
@@ -185,7 +186,12 @@ def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
             out[f"success_{cond}"] = two_level_bootstrap(g) if g else f"no test episodes in {cond}"
     a90, a80 = groups(test, VARIANT, "100_90"), groups(test, VARIANT, "100_80")
     out["trend_100_90_minus_80"] = two_level_difference(a90, a80)
-    out["size_400_minus_100_90"] = two_level_difference(groups(test, VARIANT, "400_90"), a90)
+    if a90 and np.mean([g.mean() for g in a90]) > 0:
+        out["size_400_over_100_90"] = two_level_difference(
+            groups(test, VARIANT, "400_90"), a90, relative=True
+        )
+    else:
+        out["size_400_over_100_90"] = "the agent reaches no goal on 100 m², 90 %: no ratio"
     out["gain_over_heuristic_100_90"] = two_level_difference(
         a90, groups(test, "heuristic", "100_90")
     )
@@ -195,10 +201,23 @@ def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
     )
     failed = agent[agent["outcome"] != "success"]
     stuck = [(g["outcome"] == "stuck").to_numpy(float) for _, g in failed.groupby("seed")]
-    out["stuck_share_of_failures"] = (
-        two_level_bootstrap(stuck) if stuck else "no failed test episode"
-    )
+    learned = out["success_100_90"]
+    if isinstance(learned, Estimate) and learned.value < STUCK_CLAIM_MIN_SUCCESS:
+        out["stuck_share_of_failures"] = (
+            f"the agent reaches {learned.value:.0%} of its goals on 100 m², 90 %, under the "
+            f"{STUCK_CLAIM_MIN_SUCCESS:.0%} at which its failures say anything about the "
+            "paper's failure mode (the rule's measure)"
+        )
+    else:
+        out["stuck_share_of_failures"] = (
+            two_level_bootstrap(stuck) if stuck else "no failed test episode"
+        )
     return out
+
+
+STUCK_CLAIM_MIN_SUCCESS = 0.5
+"""The stuck claim is judged only for an agent reaching at least this share of its goals on
+100 m², 90 % (papers/a3c_rough_terrain.yaml): an untrained policy fails in its own ways."""
 
 
 def judge_claims(
@@ -226,36 +245,43 @@ def likely_causes(
     rows: Sequence[Row],
     summary: pd.DataFrame,
     shares: pd.DataFrame,
+    test: pd.DataFrame,
     config: A3cRoughTerrainConfig,
     paper: A3cRoughTerrainConfig,
 ) -> dict[str, str]:
-    """The likely cause of every claim not reproduced, assembled from the measurements."""
+    """The likely cause of every claim not reproduced, assembled from the measurements: how
+    far training got (its last episodes' success against the heuristic's test success), the
+    budget against the paper's, and how the agent's test episodes end."""
     episodes = int(summary["episodes"].mean()) if len(summary) else 0
-    trained = summary.filter(like="success (last").mean(axis=None) if len(summary) else 0.0
+    trained = float(summary.filter(like="success (last").mean(axis=None)) if len(summary) else 0.0
+    heuristic = test[(test["policy"] == "heuristic") & (test["condition"] == "100_90")]
+    bar = float((heuristic["outcome"] == "success").mean()) if len(heuristic) else float("nan")
     ours = shares[shares["policy"] == _policy_name(VARIANT)]
     worst = ours.set_index("condition")[list(OUTCOMES[1:])].mean().idxmax() if len(ours) else ""
+    progress = (
+        "the agent has not learned to navigate"
+        if trained < bar
+        else "the agent learned, but not to the paper's level"
+    )
     budget = (
-        f"the agent has not learned yet: its training episodes still reach {trained:.0%} of "
-        f"their goals at the end; quick trains {config.total_steps:,} env steps "
-        f"({episodes:,} episodes per seed on average) against the paper's ~22,000 episodes "
-        f"({paper.total_steps:,} steps at the paper profile), with a {config.lstm_size}-unit "
-        f"LSTM on {config.depth_size} px depth and {config.elevation_cells}-cell maps"
+        f"{progress}: its last training episodes reach {trained:.0%} of their goals (the "
+        f"straight-to-goal heuristic reaches {bar:.0%} of the 100 m², 90 % test goals); this "
+        f"profile trains {config.total_steps:,} env steps ({episodes:,} episodes per seed on "
+        f"average) against the paper's ~22,000 episodes (the paper profile's "
+        f"{paper.total_steps:,} steps), with a {config.lstm_size}-unit LSTM on "
+        f"{config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
     causes = {}
     for row in rows:
         if row.verdict.verdict != "not reproduced":
             continue
         cid = row.claim.id
-        if cid.startswith("success_") or cid in ("learning_beats_heuristic", "robust_to_size"):
-            causes[cid] = f"{budget}; the commonest failure of our agent is '{worst}'"
-        elif cid == "traversability_trend":
-            causes[cid] = (
-                f"{budget}; at this budget the agent's success is low at every traversability"
-            )
+        if cid == "traversability_trend":
+            causes[cid] = f"{budget}; its success is near zero at every traversability"
         elif cid == "stuck_is_the_failure_mode":
             causes[cid] = f"our agent's commonest failure is '{worst}', not getting stuck"
         else:
-            causes[cid] = budget
+            causes[cid] = f"{budget}; the commonest end of our agent's test episodes is '{worst}'"
     return causes
 
 

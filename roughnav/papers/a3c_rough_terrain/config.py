@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from roughnav.config import SEED_BOUNDS, Paper, PaperConfig, ParameterError, TrainParams, param
+from roughnav.config import Paper, PaperConfig, ParameterError, TrainParams, param
 
 PAPER_ID = "a3c_rough_terrain"
 TRAIN_SIZE_M = 10.0
@@ -31,7 +31,8 @@ MAX_STEPS = 600
 """n_m, the steps after which an episode ends as a time-out (Sec. III-C)."""
 TEST_SEED = 900_000
 """Test episode k of a condition resets with seed TEST_SEED + k: fresh terrains, disjoint from
-every training seed (a worker's seed is ``seed * 1000 + rank``), the same for every policy."""
+every training seed (a worker's env is seeded ``seed * 1000 + rank``, below 900,000 for the
+seeds the config accepts, < 900), the same for every policy."""
 POLICIES = ("a3c", "heuristic", "random")
 """What the test tables compare: the trained agent, the straight-to-goal heuristic, random."""
 
@@ -48,9 +49,11 @@ class A3cRoughTerrainConfig(PaperConfig):
     seeds: tuple[int, ...] = param(
         (0, 1, 2, 3, 4),
         "independent training seeds",
-        "unstated (one training reported); five as rliable recommends",
+        "unstated (one training reported); five as rliable recommends; below 900 so that no "
+        "training terrain's seed is a test terrain's (TEST_SEED)",
         budget=True,
-        **SEED_BOUNDS,
+        at_least=0,
+        below=900,
     )
     workers: int = param(
         9,
@@ -63,7 +66,8 @@ class A3cRoughTerrainConfig(PaperConfig):
     total_steps: int = param(
         4_600_000,
         "environment steps per training run, all workers together",
-        "Figs. 5-6: converging near 22,000 episodes of about 208 steps (4.6M steps)",
+        "Figs. 5-6: converging near 22,000 episodes; at the converged 208 steps each, 4.6M "
+        "steps (a lower bound: earlier episodes are longer)",
         budget=True,
     )
     depth_size: int = param(

@@ -16,6 +16,7 @@ from typing import Any, Self
 
 import numpy as np
 import pandas as pd
+import torch
 
 from roughnav import paths
 from roughnav.agents.a3c import A3CPolicy
@@ -196,6 +197,7 @@ RUN_KEYS = ("policy", "seed", "size_m2", "traversability", "condition")
 
 
 def _evaluate_task(task: tuple[Any, ...]) -> pd.DataFrame:
+    torch.set_num_threads(1)  # the action time is measured on one thread (the claim's rule)
     kind, seed, path, size_m2, trav, n, first, depth, cells, hz = task
     table = run_episodes(
         load_policy(kind, path),
@@ -279,6 +281,7 @@ def evaluate_cli(
     """``roughnav evaluate a3c_rough_terrain``: every saved seed of the agent in Table I's cell
     ``env`` (``100_90`` ... ``400_80``; or ``--size`` and ``--traversability``), episodes
     ``seed`` .. ``seed + episodes - 1`` of that cell's test seeds."""
+    torch.set_num_threads(1)  # the action time is measured on one thread (the claim's rule)
     if agent not in (None, VARIANT):
         raise ParameterError("agent", f"unknown {agent!r}; allowed: {VARIANT}")
     runs = saved_runs(

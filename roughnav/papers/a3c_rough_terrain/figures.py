@@ -53,7 +53,8 @@ def plot_training_curves(curves: pd.DataFrame, window: int) -> plt.Figure:
 
 def plot_path(episode: Mapping[str, Any], title: str) -> plt.Figure:
     """Figs. 7-8 analogue: the top view (elevation map, the path, start S and goal E) and
-    the side view (the terrain's height along the path against the distance driven)."""
+    the side view (the terrain's height under the path, and the vehicle's chassis centre,
+    against the distance driven)."""
     poses, heights = np.asarray(episode["poses"]), np.asarray(episode["heights"])
     x_min, x_max, y_min, y_max = episode["extent"]
     fig, (top, side) = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1, 1.3]})
@@ -71,8 +72,14 @@ def plot_path(episode: Mapping[str, Any], title: str) -> plt.Figure:
     driven = np.concatenate(
         [[0.0], np.cumsum(np.linalg.norm(np.diff(poses[:, :2], axis=0), axis=1))]
     )
-    side.plot(driven, poses[:, 2], color=colour, lw=2, label="vehicle base height")
-    side.fill_between(driven, poses[:, 2].min() - 0.5, poses[:, 2], color="0.85")
+    res = float(episode["resolution"])
+    cols = np.clip(np.round((poses[:, 0] - x_min) / res).astype(int), 0, heights.shape[1] - 1)
+    rows = np.clip(np.round((poses[:, 1] - y_min) / res).astype(int), 0, heights.shape[0] - 1)
+    ground = heights[rows, cols]
+    side.fill_between(
+        driven, ground.min() - 0.3, ground, color="0.8", label="terrain under the path"
+    )
+    side.plot(driven, poses[:, 2], color=colour, lw=2, label="vehicle (chassis centre)")
     side.set(xlabel="distance driven (m)", ylabel="height (m)", title="side view")
     side.legend(loc="best")
     fig.suptitle(title)
