@@ -22,6 +22,14 @@ from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, STUCK_SECON
 SMOKE = registry.resolve("a3c_rough_terrain", "smoke")
 
 
+def smoke_episodes(policy, n, first=0):
+    """Test episodes ``first`` .. ``first + n - 1`` of the 100 m², 90 % cell at the smoke
+    profile's image sizes and physics rate."""
+    return evaluate.run_episodes(policy, 100, 0.9, n, depth_size=SMOKE.depth_size,
+                                 elevation_cells=SMOKE.elevation_cells,
+                                 physics_hz=SMOKE.physics_hz, first=first)  # fmt: skip
+
+
 def small_env(**kwargs):
     return train.make_env(depth_size=32, elevation_cells=48, physics_hz=60.0, **kwargs)
 
@@ -73,9 +81,8 @@ def test_the_random_policy_is_reproducible_per_episode_seed():
 
 
 def test_the_same_test_episode_is_the_same_for_every_call():
-    kwargs = {"depth_size": 32, "elevation_cells": 48, "physics_hz": 60.0, "first": 3}
-    one = evaluate.run_episodes(evaluate.HeuristicPolicy(), 100, 0.9, 2, **kwargs)
-    two = evaluate.run_episodes(evaluate.HeuristicPolicy(), 100, 0.9, 2, **kwargs)
+    one = smoke_episodes(evaluate.HeuristicPolicy(), 2, first=3)
+    two = smoke_episodes(evaluate.HeuristicPolicy(), 2, first=3)
     cols = ["episode", "outcome", "steps", "start_distance_m", "final_distance_m", "path_m"]
     pd.testing.assert_frame_equal(one[cols], two[cols])
     assert list(one["episode"]) == [3, 4]
@@ -142,15 +149,7 @@ def test_a_tiny_training_run_writes_its_policy_and_log(tmp_path):
     assert summary["steps"] >= SMOKE.total_steps and progress.local == summary["steps"]
     assert set(summary["seconds_per_worker"][0]) == {"env_s", "act_s", "learn_s"}
     policy = evaluate.load_policy("a3c", tmp_path / train.POLICY_FILE)
-    table = evaluate.run_episodes(
-        policy,
-        100,
-        0.9,
-        1,
-        depth_size=SMOKE.depth_size,
-        elevation_cells=SMOKE.elevation_cells,
-        physics_hz=60.0,
-    )
+    table = smoke_episodes(policy, 1)
     assert len(table) == 1 and table["action_time_s"].iloc[0] > 0
 
 
@@ -190,16 +189,7 @@ def test_evaluate_cli_tests_every_saved_seed_in_a_table_i_cell(tmp_path):
     assert name == "seed0"
     # the same two test episodes, run here: the command tested that agent on those terrains
     policy = evaluate.load_policy("a3c", agents / "a3c" / "seed0" / train.POLICY_FILE)
-    here = evaluate.run_episodes(
-        policy,
-        100,
-        0.9,
-        2,
-        depth_size=SMOKE.depth_size,
-        elevation_cells=SMOKE.elevation_cells,
-        physics_hz=60.0,
-        first=5,
-    )
+    here = smoke_episodes(policy, 2, first=5)
     assert seed0["mean_steps"] == here["steps"].mean()
     for o in evaluate.OUTCOMES:
         assert seed0[f"{o}_rate"] == (here["outcome"] == o).mean()
