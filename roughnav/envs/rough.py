@@ -170,10 +170,11 @@ class RoughTerrainNavEnv(NavEnv):
         hf = generate_with_traversability(
             self.terrain_spec, self.traversability, rng, self.max_slope_deg, self.max_step_m
         )
-        c = self.world.client
         if self._terrain_body is not None:
-            c.removeBody(self._terrain_body)
-        self._terrain_body = hf.add_to(c)
+            # a new world, not a removed body: PyBullet would keep the old heightfield's data
+            self.world.clear()
+            self.robot = None  # reset() builds a new one on the new terrain
+        self._terrain_body = hf.add_to(self.world.client)
         self.heightfield = hf
         self.camera.raymarch = functools.partial(raymarch_depth, hf)
         free = traversability_map(hf, self.max_slope_deg, self.max_step_m)

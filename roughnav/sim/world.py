@@ -82,13 +82,29 @@ class World:
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self.client.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0)
         self.client.configureDebugVisualizer(pybullet.COV_ENABLE_SHADOWS, 0)
+        self._configure()
+
+    def _configure(self) -> None:
+        """Apply the physics settings (time step, solver, gravity) to the client."""
         self.client.setPhysicsEngineParameter(
             fixedTimeStep=self.physics_dt,
-            numSolverIterations=solver_iterations,
+            numSolverIterations=self.solver_iterations,
             numSubSteps=0,
             deterministicOverlappingPairs=1,
         )
         self.client.setGravity(0.0, 0.0, -self.gravity)
+
+    def clear(self) -> None:
+        """Remove every body, shape and step callback, keeping the client and its settings.
+
+        The way to rebuild a scene from scratch: PyBullet keeps a heightfield's data (several MB
+        for a 10 m field at 0.1 m) after its body is removed and refuses to remove the shape,
+        so a world that swapped its terrain every episode grew without bound; only
+        ``resetSimulation`` releases it. Bodies created before are gone (their ids are reused).
+        """
+        self._callbacks.clear()
+        self.client.resetSimulation()
+        self._configure()
 
     @property
     def closed(self) -> bool:

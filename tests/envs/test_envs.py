@@ -8,6 +8,7 @@ import warnings
 
 import gymnasium as gym
 import numpy as np
+import psutil
 import pybullet
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
@@ -219,6 +220,21 @@ def test_flipped_rough_terrain_vehicle_terminates():
     _, _, terminated, _, info = env.step(np.zeros(2))
     assert terminated and info["flipped"]
     env.close()
+
+
+def test_new_terrain_each_episode_keeps_memory_bounded():
+    # PyBullet keeps a removed heightfield's data: a world that swapped terrains by removing
+    # the body grew by several MB per reset (6 MB here, 180 MB over the loop below)
+    env = gym.make("roughnav/RoughTerrainNav-v0").unwrapped
+    env.reset(seed=0)
+    before = psutil.Process().memory_info().rss
+    for seed in range(1, 31):
+        env.reset(seed=seed)
+        assert env.world.client.getNumBodies() == 2  # the terrain and the robot
+    grown = psutil.Process().memory_info().rss - before
+    env.step(np.zeros(2))
+    env.close()
+    assert grown < 60e6, f"{grown / 1e6:.0f} MB over 30 new terrains"
 
 
 def test_progress_reward_hand_computed():

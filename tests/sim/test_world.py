@@ -49,6 +49,23 @@ def test_step_callbacks_run_once_per_control_step_with_control_dt() -> None:
         assert calls == [pytest.approx(0.1)] * 2
 
 
+def test_clear_empties_the_world_and_keeps_its_physics() -> None:
+    with World(physics_hz=100.0, substeps=5) as world:
+        calls: list[float] = []
+        world.add_step_callback(calls.append)
+        world.add_ground()
+        _falling_sphere(world)
+        world.clear()
+        assert world.client.getNumBodies() == 0
+        world.step()
+        assert calls == []
+        body = _falling_sphere(world)
+        for _ in range(20):
+            world.step()
+        # the same fall as a fresh world's: gravity and the time step survive the clear
+        assert world.client.getBasePositionAndOrientation(body)[0][2] == _fall_for_one_second(5)[1]
+
+
 def test_two_worlds_coexist_and_close_releases_the_client() -> None:
     a, b = World(), World()
     try:
