@@ -251,7 +251,7 @@ def execute(spec: RunSpec, progress: Progress | None = None) -> dict[str, Any]:
     tmp = final.with_name(f".{final.name}.tmp-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    t0 = time.perf_counter()
+    t0, started = time.perf_counter(), time.time()
     summary = resolve_callable(spec.trainer)(spec, tmp, progress or Progress(_COUNTER))
     missing = [name for name in spec.artifacts if not (tmp / name).exists()]
     if missing:
@@ -271,6 +271,10 @@ def execute(spec: RunSpec, progress: Progress | None = None) -> dict[str, Any]:
         },
         "code": imported_sources(),
         "wall_seconds": round(time.perf_counter() - t0, 2),
+        # when it ran (Unix time): agents trained side by side overlap, and the cost of a
+        # notebook from scratch counts the time they took together, not their sum
+        "started_unix": round(started, 3),
+        "finished_unix": round(time.time(), 3),
         "summary": summary,
     }
     (tmp / TRAIN_RECORD).write_text(json.dumps(record, indent=2, default=str) + "\n")

@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import json
+import math
 import os
 import re
 import shutil
@@ -444,20 +445,44 @@ def agent_records(folder: Path) -> dict[str, str]:
     return {p.relative_to(folder).as_posix(): sha256_file(p) for p in root.rglob(TRAIN_RECORD)}
 
 
-def reused_training(folder: Path, carried: Mapping[str, set[str]]) -> list[float]:
-    """The recorded training time of each agent the run reused: one whose ``train.json`` is
-    one of those carried in (``carried``: from the folder's previous run, or the base folder's
-    agents a sweep point adopts) and the same after this run (a retrained agent's record is
-    rewritten, with this run's time)."""
-    seconds = []
+def reused_training(folder: Path, carried: Mapping[str, set[str]]) -> list[dict[str, Any]]:
+    """The recorded training of each agent the run reused: one whose ``train.json`` is one of
+    those carried in (``carried``: from the folder's previous run, or the base folder's agents
+    a sweep point adopts) and the same after this run (a retrained agent's record is
+    rewritten, with this run's time). Each is the record's ``wall_seconds`` and, where it has
+    them, ``started_unix`` and ``finished_unix``."""
+    reused = []
     for name, digests in carried.items():
         path = folder / name
         if path.is_file() and sha256_file(path) in digests:
             try:
-                seconds.append(float(json.loads(path.read_text()).get("wall_seconds") or 0.0))
-            except (OSError, ValueError, TypeError):
-                seconds.append(0.0)
-    return seconds
+                record = json.loads(path.read_text())
+                reused.append({k: float(record.get(k) or 0.0) for k in TRAINING_TIMES})
+            except (OSError, ValueError, TypeError, AttributeError):
+                reused.append(dict.fromkeys(TRAINING_TIMES, 0.0))
+    return reused
+
+
+TRAINING_TIMES = ("wall_seconds", "started_unix", "finished_unix")
+"""The fields of a ``train.json`` that say how long and when an agent was trained."""
+
+
+def training_seconds(runs: Iterable[Mapping[str, float]]) -> float:
+    """The wall time a set of training runs took together: the length of the union of their
+    ``[started_unix, finished_unix]`` intervals (runs side by side count once), plus the
+    ``wall_seconds`` of any run recorded without them (counted whole)."""
+    intervals, total = [], 0.0
+    for run in runs:
+        start, end = run.get("started_unix") or 0.0, run.get("finished_unix") or 0.0
+        if start > 0.0 and end >= start:
+            intervals.append((start, end))
+        else:
+            total += run.get("wall_seconds") or 0.0
+    reach = -math.inf
+    for start, end in sorted(intervals):
+        total += max(0.0, end - max(start, reach))
+        reach = max(reach, end)
+    return total
 
 
 def carried_records(tmp: Path, base: Path | None) -> dict[str, set[str]]:
@@ -548,7 +573,7 @@ def _execute(job: Job, progress: bool, command: list[str], executor: Executor) -
         sweep=job.sweep,
     )
     record = _after(record, "wall_seconds", {
-        "from_scratch_seconds": round(wall + sum(reused), 2),
+        "from_scratch_seconds": round(wall + training_seconds(reused), 2),
         "reused_agents": len(reused),
     })  # fmt: skip
     record["files"] = folder_files(tmp)

@@ -128,8 +128,11 @@ def _spec(module, root, value=1.0, **kwargs):
 def test_a_run_starts_its_own_worker_processes_and_they_count_progress(toy, tmp_path):
     _, module = toy
     spec = _spec(module, tmp_path)
+    before = time.time()
     [record] = run_all([spec], processes=3, progress=False)
     assert json.loads(spec.artifact(MODEL_FILE).read_text()) == {"scaled": 2.0}
+    assert before - 0.01 <= record["started_unix"] <= record["finished_unix"] <= time.time()
+    assert record["finished_unix"] - record["started_unix"] >= record["wall_seconds"] - 0.01
     workers = [json.loads((spec.run_dir / f"w{i}.json").read_text()) for i in range(2)]
     assert [w["worker"] for w in workers] == [0, 1]
     assert record["summary"] == {"workers": 2}

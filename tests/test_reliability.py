@@ -96,11 +96,14 @@ def fake_executor(calls, agents=()):
         calls.append(out_dir)
         (out_dir / f"{job.paper.paper_id}.ipynb").write_text("{}")
         write_metrics(out_dir, {"score": 1.0}, "score")
-        for key, seconds in agents:
+        for key, seconds, *interval in agents:
             run_dir = out_dir / "agents" / key
             run_dir.mkdir(parents=True, exist_ok=True)
             (run_dir / "model.zip").write_text(f"weights of {key}")
-            (run_dir / "train.json").write_text(json.dumps({"wall_seconds": seconds}))
+            record = {"wall_seconds": seconds}
+            if interval:
+                record["started_unix"], record["finished_unix"] = interval
+            (run_dir / "train.json").write_text(json.dumps(record))
 
     return execute
 
@@ -556,6 +559,28 @@ def test_from_scratch_seconds_add_the_training_of_every_agent_reused(job):
     third = json.loads((job.out_dir / "run.json").read_text())
     assert third["reused_agents"] == 2  # seed1 and seed2
     assert third["from_scratch_seconds"] == pytest.approx(third["wall_seconds"] + 47.0, abs=0.02)
+
+
+def test_training_seconds_count_side_by_side_runs_once():
+    runs = [
+        {"wall_seconds": 10.0, "started_unix": 100.0, "finished_unix": 110.0},
+        {"wall_seconds": 10.0, "started_unix": 105.0, "finished_unix": 115.0},  # overlaps: +5
+        {"wall_seconds": 2.0, "started_unix": 106.0, "finished_unix": 108.0},  # inside: +0
+        {"wall_seconds": 5.0, "started_unix": 200.0, "finished_unix": 205.0},  # apart: +5
+        {"wall_seconds": 7.0},  # recorded before the timestamps: counted whole
+    ]
+    assert runner.training_seconds(runs) == pytest.approx(15.0 + 5.0 + 7.0)
+    assert runner.training_seconds([]) == 0.0
+
+
+def test_from_scratch_seconds_count_agents_trained_side_by_side_once(job):
+    agents = [("a/seed0", 100.0, 1000.0, 1100.0), ("a/seed1", 90.0, 1005.0, 1095.0),
+              ("a/seed2", 50.0, 1100.0, 1150.0)]  # fmt: skip
+    quiet([job], executor=fake_executor([], agents=agents))
+    quiet([job], executor=fake_executor([]), force=True)
+    record = json.loads((job.out_dir / "run.json").read_text())
+    assert record["reused_agents"] == 3
+    assert record["from_scratch_seconds"] == pytest.approx(record["wall_seconds"] + 150.0, abs=0.02)
 
 
 def test_a_sweep_point_reuses_its_base_folders_agents_and_counts_their_time(job):
