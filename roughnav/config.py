@@ -123,7 +123,8 @@ def param(
     Every field says what it accepts: numbers (and the items of a tuple of numbers) a range,
     through ``at_least`` / ``above`` (the low side, closed / open) and ``at_most`` / ``below``
     (the high side); strings (and the items of a tuple of strings) their ``choices``. A budget
-    field without a range must be positive. Tuples need ``min_items`` items (default 1).
+    field without a range must be positive. Tuples need ``min_items`` items (default 1); a
+    tuple of choices names each choice at most once.
 
     Args:
         default: the paper's value (the ``paper`` profile).
@@ -204,6 +205,11 @@ def _coerce(name: str, annotation: Any, value: Any) -> Any:
             return value
         raise ParameterError(name, f"expected true or false, got {value!r}")
     if annotation is int:
+        if isinstance(value, str):  # YAML 1.1 reads 1e5 (no dot) as a string
+            try:
+                value = float(value)
+            except ValueError:
+                raise ParameterError(name, f"expected an integer, got {value!r}") from None
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ParameterError(name, f"expected an integer, got {value!r}")
         if (isinstance(value, float) and not math.isfinite(value)) or int(value) != value:
@@ -333,6 +339,8 @@ def check_field(f: dataclasses.Field[Any], value: Any) -> None:
         count = "one item" if bounds.min_items == 1 else f"{bounds.min_items} items"
         raise ParameterError(f.name, f"needs at least {count}, got {value!r}")
     choices = f.metadata.get("choices")
+    if isinstance(value, tuple) and choices is not None and len(set(value)) != len(value):
+        raise ParameterError(f.name, f"give each value once, got {value!r}")
     for item in items:
         if choices is not None and item not in choices:
             raise ParameterError(f.name, f"{item!r} not allowed; allowed: {_list(choices)}")

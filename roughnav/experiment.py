@@ -341,7 +341,9 @@ def run_all(
 
 def adopt(spec: RunSpec, donor_root: Path) -> bool:
     """Copy ``spec``'s run from ``donor_root`` (another folder of runs) where it is done there
-    for this spec, this code and inputs; whether the copy is now done in ``spec.root``."""
+    for this spec, this code and inputs; whether the copy is now done in ``spec.root``. A copy
+    that fails (a full disk, an unreadable file) leaves nothing behind and returns False: the
+    run is then trained instead."""
     donor = replace(
         spec, root=donor_root, needs=tuple(replace(n, root=donor_root) for n in spec.needs)
     )
@@ -349,7 +351,12 @@ def adopt(spec: RunSpec, donor_root: Path) -> bool:
         return False
     tmp = spec.run_dir.with_name(f".{spec.run_dir.name}.tmp-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
-    shutil.copytree(donor.run_dir, tmp)
+    try:
+        shutil.copytree(donor.run_dir, tmp)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        print(f"could not copy {donor.run_dir} ({exc}); training it instead", file=sys.stderr)
+        return False
     if spec.run_dir.exists():
         shutil.rmtree(spec.run_dir)
     os.replace(tmp, spec.run_dir)

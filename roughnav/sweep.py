@@ -117,8 +117,9 @@ def check_grid(grid: Mapping[str, Any]) -> dict[str, tuple[Any, ...]]:
     """``grid`` with its values as tuples, or a :class:`ParameterError` naming what is wrong.
 
     A value that is a string is parsed as on the command line (``0..9``, ``a,b``), a list is
-    taken as it is and anything else is a single value. Names are config fields or ``seed``;
-    each needs at least one value and no value twice; seeds are non-negative integers.
+    taken as it is and anything else is a single value. Names are config fields or ``seed``
+    (never ``seeds``: a point trains one seed); each needs at least one value and no value
+    twice; seeds are integers in [0, 2^32).
     """
     if not isinstance(grid, Mapping):
         raise ParameterError(

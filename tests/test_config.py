@@ -124,6 +124,21 @@ def test_overrides_are_coerced_to_the_field_types():
     assert cfg.net_arch == (16, 16) and cfg.gamma == 0.9
 
 
+def test_an_integer_written_as_yaml_reads_1e5_is_taken_and_a_word_is_not():
+    cfg = registry.resolve(PAPER, "smoke", overrides={"steps_stage_a": "1e3"})
+    assert cfg.steps_stage_a == 1000 and isinstance(cfg.steps_stage_a, int)
+    for bad in ("2.5e0", "many"):
+        with pytest.raises(ParameterError, match=r"^steps_stage_a: expected an integer"):
+            registry.resolve(PAPER, "smoke", overrides={"steps_stage_a": bad})
+
+
+def test_a_tuple_of_choices_names_each_once():
+    cfg = registry.resolve("td3_skid_steer", "smoke", overrides={"train_worlds": ["A", "B"]})
+    assert cfg.train_worlds == ("A", "B")
+    with pytest.raises(ParameterError, match=r"^train_worlds: give each value once"):
+        registry.resolve("td3_skid_steer", "smoke", overrides={"train_worlds": ["B", "B"]})
+
+
 def test_seeds_are_validated_and_override_the_profile():
     cfg = registry.resolve(PAPER, "smoke", seeds=[3, 4])
     assert cfg.seeds == (3, 4)

@@ -12,12 +12,21 @@ import subprocess
 import sys
 import textwrap
 import time
+from pathlib import Path
 from dataclasses import dataclass
 
 import pytest
 
 from roughnav.config import TrainParams, params_from_json, params_to_json
-from roughnav.experiment import MODEL_FILE, Progress, RunSpec, execute, load_params, run_all
+from roughnav.experiment import (
+    MODEL_FILE,
+    Progress,
+    RunSpec,
+    adopt,
+    execute,
+    load_params,
+    run_all,
+)
 from roughnav.paths import PACKAGE_DIR, REUSE_ENV, TRAIN_RECORD
 
 TOY = "_toy_house"
@@ -219,6 +228,29 @@ def test_a_run_done_in_the_reuse_folder_is_copied_not_trained(toy, tmp_path, mon
     fresh = _spec(module, tmp_path / "point2")
     run_all([fresh], progress=False)
     assert json.loads(fresh.artifact(MODEL_FILE).read_text()) == {"scaled": 3.0}
+
+
+def test_a_copy_that_fails_leaves_nothing_and_the_run_is_trained(toy, tmp_path, monkeypatch):
+    _, module = toy
+    base = _spec(module, tmp_path / "base")
+    run_all([base], progress=False)
+    record = json.loads((base.run_dir / TRAIN_RECORD).read_text())
+    record["wall_seconds"] = 12345.0  # a sentinel no training of this toy writes
+    (base.run_dir / TRAIN_RECORD).write_text(json.dumps(record))
+
+    def full_disk(src, dst, *args, **kwargs):
+        Path(dst).mkdir(parents=True)
+        (Path(dst) / "half-written").write_text("x")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(shutil, "copytree", full_disk)
+    point = _spec(module, tmp_path / "point")
+    assert not adopt(point, tmp_path / "base")
+    assert [p for p in (tmp_path / "point").rglob("*") if p.is_file()] == []
+    monkeypatch.setenv(REUSE_ENV, str(tmp_path / "base"))
+    [record] = run_all([point], progress=False)
+    assert point.is_done() and record["wall_seconds"] != 12345.0
+    assert json.loads(point.artifact(MODEL_FILE).read_text()) == {"scaled": 2.0}
 
 
 def _pipeline(module, root, value):
