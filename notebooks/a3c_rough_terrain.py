@@ -23,12 +23,17 @@
 # area, it reaches 71–85 % of its goals on new terrains of 100 m² and 400 m² (Table I), more
 # where more of the terrain is traversable; its failures come from sliding into valleys it
 # cannot climb out of.
+#
+# *Where this notebook writes.* Run here (`make lab`), it writes to
+# `results/a3c_rough_terrain/lab/`, a scratch folder git ignores, and never over the committed
+# results; `roughnav reproduce` runs it headlessly into `results/a3c_rough_terrain/<profile>/`
+# with a run record.
 
 # %% tags=["parameters"]
 profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never the task)
 seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"workers": 4, "total_steps": 300000}
-out_dir = "../results/a3c_rough_terrain/quick"  # where figures, tables, agents and metrics go
+out_dir = "../results/a3c_rough_terrain/lab"  # where figures, tables, agents and metrics go
 throughput_steps = None  # steps per throughput run (1, 2 workers); None: min(3000, total_steps)
 
 # %% [markdown]

@@ -21,12 +21,16 @@
 # 100 % of targets in an unseen arena of mixed obstacle shapes, still gets there (slower) in a
 # denser one, reacts earlier to a moving cube than to a static one, and drives longer, loopier
 # paths than an RRT* planner that knows the map.
+#
+# *Where this notebook writes.* Run here (`make lab`), it writes to `results/ddpg_mapless/lab/`,
+# a scratch folder git ignores, and never over the committed results; `roughnav reproduce` runs
+# it headlessly into `results/ddpg_mapless/<profile>/` with a run record.
 
 # %% tags=["parameters"]
 profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never the task)
 seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"gamma": 0.95}
-out_dir = "../results/ddpg_mapless/quick"  # where figures, tables, agents and metrics go
+out_dir = "../results/ddpg_mapless/lab"  # where figures, tables, agents and metrics go
 
 # %% [markdown]
 # ## 1. The setup, as the paper states it

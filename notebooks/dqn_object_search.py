@@ -21,12 +21,17 @@
 # turn rates. Trained for 150,000 steps, Double DQN reaches more cans than DQN over five test
 # runs of 100 episodes (158 against 150, "+5.06 %", Table 3), and a discount factor of 0.99 is
 # the best of those tried for both agents (Figs. 14, 17).
+#
+# *Where this notebook writes.* Run here (`make lab`), it writes to
+# `results/dqn_object_search/lab/`, a scratch folder git ignores, and never over the committed
+# results; `roughnav reproduce` runs it headlessly into `results/dqn_object_search/<profile>/`
+# with a run record.
 
 # %% tags=["parameters"]
 profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never the task)
 seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"gamma": 0.95}
-out_dir = "../results/dqn_object_search/quick"  # where figures, tables, agents and metrics go
+out_dir = "../results/dqn_object_search/lab"  # where figures, tables, agents and metrics go
 
 # %% [markdown]
 # ## 1. The setup, as the paper states it

@@ -23,12 +23,17 @@
 # goals without collision in all three worlds (Figs. 9–11). The paper argues, without measuring
 # it, that slip makes the problem harder than for a differential drive, and reports that the
 # robot sometimes pauses near the goal.
+#
+# *Where this notebook writes.* Run here (`make lab`), it writes to
+# `results/td3_skid_steer/lab/`, a scratch folder git ignores, and never over the committed
+# results; `roughnav reproduce` runs it headlessly into `results/td3_skid_steer/<profile>/` with
+# a run record.
 
 # %% tags=["parameters"]
 profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never the task)
 seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"train_worlds": ["A", "B", "C"]}
-out_dir = "../results/td3_skid_steer/quick"  # where figures, tables, agents and metrics go
+out_dir = "../results/td3_skid_steer/lab"  # where figures, tables, agents and metrics go
 
 # %% [markdown]
 # ## 1. The setup, as the paper states it

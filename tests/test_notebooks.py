@@ -2,12 +2,13 @@
 
 import json
 import shutil
+import subprocess
 
 import nbformat
 import pytest
 
 from roughnav import notebooks, registry, runner
-from roughnav.paths import NOTEBOOKS_DIR
+from roughnav.paths import NOTEBOOKS_DIR, REPO_ROOT
 
 
 def test_repository_notebooks_are_stripped_and_paired():
@@ -57,6 +58,21 @@ def test_parameters_cell_is_tagged_and_documented():
         names = {ln.split("=")[0].strip() for ln in lines}
         assert {"profile", "seeds", "overrides", "out_dir"} <= names
         assert all("#" in ln for ln in lines), "every parameter carries a comment"
+
+
+def test_an_interactive_run_writes_to_a_scratch_folder_git_ignores():
+    """Run all in JupyterLab, a notebook must not overwrite the committed results."""
+    for paper in registry.REGISTRY.values():
+        nb = nbformat.read(paper.notebook, as_version=4)
+        [cell] = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+        scope: dict = {}
+        exec(cell.source, scope)  # the parameters cell is plain assignments
+        lab = f"results/{paper.paper_id}/lab"
+        assert scope["out_dir"] == f"../{lab}", paper.paper_id
+        assert lab in nb.cells[0].source, "the first cell says where an interactive run writes"
+        ignored = subprocess.run(["git", "check-ignore", "-q", f"{lab}/metrics.json"],
+                                 cwd=REPO_ROOT, check=False)  # fmt: skip
+        assert ignored.returncode == 0, f"git does not ignore {lab}/"
 
 
 @pytest.mark.parametrize("paper_id", list(registry.REGISTRY))
