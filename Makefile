@@ -26,7 +26,7 @@ JOBS ?=
 # pip's global config here lists extra local indexes; their "ignored location" notes are noise.
 QUIET_PIP := { grep -v -e '^WARNING: Location' -e '^$$' || true; }
 
-.PHONY: help venv reproduce sweep test lab bench lock lint format sync clean
+.PHONY: help venv reproduce sweep test lab book bench lock lint format sync clean
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-10s %s\n", $$1, $$2}'
@@ -60,6 +60,9 @@ sweep: venv ## run PAPER's notebook over GRID (or sweep NAME of its sweep file),
 
 test: venv ## unit tests and every notebook at the smoke profile
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+book: venv ## the static HTML book from results/ into build/book/ (open build/book/index.html)
+	$(BIN)/roughnav book
 
 lab: venv ## JupyterLab on 127.0.0.1 with a token
 	$(BIN)/jupyter lab --ip=127.0.0.1 --no-browser --ServerApp.root_dir=$(CURDIR) \

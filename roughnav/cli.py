@@ -17,6 +17,7 @@ import contextlib
 import importlib
 import json
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -166,6 +167,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--steps", type=int, default=3000, help="steps timed per env (> 0)")
     bench.add_argument("--envs", nargs="*", default=None, help="env ids (default: all)")
 
+    book = sub.add_parser(
+        "book", help="build the static HTML book from results/ (and results/README.md)"
+    )
+    book.add_argument("--results-dir", type=Path, default=None, help="default: results/")
+    book.add_argument("--out", type=Path, default=None, help="default: build/book/")
+    book.add_argument("--index-only", action="store_true", help="only regenerate results/README.md")
+
     sub.add_parser("check-notebooks", help="fail if a notebook and its .py pair disagree")
     sub.add_parser("sync-notebooks", help="regenerate stripped .ipynb files from their .py pairs")
     return parser
@@ -205,7 +213,24 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     )
     print()
     print(tabulate(runner.summary_rows(outcomes), headers="keys"))
+    from roughnav import book
+
+    index = book.write_index(args.results_dir or RESULTS_DIR)
+    print(f"\nthe results at a glance: {runner.portable(index)}")
     return 1 if any(o.status == "failed" for o in outcomes) else 0
+
+
+def cmd_book(args: argparse.Namespace) -> int:
+    from roughnav import book  # nbconvert and mistune: see the module docstring
+
+    results_dir = args.results_dir or RESULTS_DIR
+    index = book.write_index(results_dir)
+    print(f"wrote {index}")
+    if not args.index_only:
+        t0 = time.perf_counter()
+        page = book.build(results_dir, args.out or book.BUILD_DIR)
+        print(f"built the book in {time.perf_counter() - t0:.1f} s: open {page.as_uri()}")
+    return 0
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -353,6 +378,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_evaluate(args)
         if args.command == "bench":
             return cmd_bench(args)
+        if args.command == "book":
+            return cmd_book(args)
         if args.command == "check-notebooks":
             return cmd_check_notebooks()
         if args.command == "sync-notebooks":

@@ -251,6 +251,9 @@ class PaperConfig:
     PROFILES: ClassVar[Mapping[str, Mapping[str, Any]]] = {"smoke": {}, "quick": {}, "paper": {}}
     HEADLINE: ClassVar[str] = ""
     """Name of the metric shown in ``roughnav reproduce``'s summary table."""
+    HEADLINE_CLAIM: ClassVar[str] = ""
+    """The claim (id, or its rule's metric) results/README.md leads with; "" for the claim
+    that judges ``HEADLINE``."""
 
     def __post_init__(self) -> None:
         self.validate()

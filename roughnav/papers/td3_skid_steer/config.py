@@ -188,6 +188,7 @@ class Td3SkidSteerConfig(PaperConfig):
         "paper": {},
     }
     HEADLINE: ClassVar[str] = "success_B"
+    HEADLINE_CLAIM: ClassVar[str] = "transfer_success_B"
 
     def validate(self) -> None:
         super().validate()
