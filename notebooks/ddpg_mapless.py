@@ -50,6 +50,7 @@ from roughnav.experiment import MODEL_FILE, load_episodes, run_all
 from roughnav.papers.ddpg_mapless import analysis, evaluate, figures, train
 from roughnav.papers.ddpg_mapless.config import TEST_FLOOR_VARIANT
 from roughnav.plotting import mean_band, save_figure, use_style
+from roughnav.replay import flat_episode
 from roughnav.results import out_path, save_table, write_metrics
 
 use_style()
@@ -281,6 +282,40 @@ display(
         else "No target is reached by both planners: there is no ratio to compare."
     )
 )
+
+# %% [markdown]
+# ### A 3-D replay of the target sequence
+#
+# The same DDPG drive through the numbered targets of unseen env 1, as a meshcat scene you can
+# orbit (one static HTML file beside the figures; no server needed). The robot is the
+# TurtleBot3 Burger's footprint as a box; the targets fade from first to last.
+
+# %%
+legs = fig5["ddpg"].attrs["poses"]  # per target: world time, x, y, z, yaw at every step
+poses = np.concatenate([legs[0]] + [leg[1:] for leg in legs[1:]])[:, 1:]
+dt = float(np.median(np.diff(legs[0][:, 0])))  # the control period
+replay = flat_episode(
+    fig5["layout"],
+    poses,
+    dt,
+    fig5["targets"],
+    size=(0.21, 0.21, 0.192),
+    goal_radius=config.eval_arrive_distance,
+)
+reached = int((fig5["ddpg"]["outcome"] == "reached").sum())
+page = replay.save(
+    out,
+    "replay_unseen1",
+    title="ddpg_mapless: a target sequence in unseen env 1",
+    caption=f"DDPG seed {best.seed} (curriculum) through {len(fig5['targets'])} numbered targets "
+    f"in unseen env 1: {reached} reached, {len(poses) - 1} steps of {dt:g} s. Drag to "
+    "orbit; the robot replays its poses.",
+)
+Markdown(
+    f"3-D replay: [{page.name}]({page.name}) ({page.stat().st_size / 1e6:.1f} MB, "
+    f"{replay.commands} meshcat commands, {replay.frames} frames at {replay.rate} per s)."
+)
+
 
 # %% [markdown]
 # ## 5. Fig. 6 analogue: reacting to the same cube, static and moving

@@ -41,6 +41,7 @@ import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
@@ -52,6 +53,7 @@ from roughnav.papers.dqn_object_search import analysis, evaluate, figures, train
 from roughnav.papers.dqn_object_search.config import AGENTS
 from roughnav.paths import RESULTS_DIR
 from roughnav.plotting import save_figure, use_style
+from roughnav.replay import flat_episode
 from roughnav.results import save_table, write_metrics
 
 use_style()
@@ -232,6 +234,36 @@ fig = figures.plot_search(trace, search.search_layout(), search.CONTROL_DT, agen
 save_figure(fig, out, "fig10_search")
 plt.show()
 Markdown(figures.search_caption(trace, search.CONTROL_DT, agent="ddqn"))
+
+# %% [markdown]
+# The same search as a 3-D replay (meshcat, one static HTML file beside the figures): the
+# arena with its static and moving obstacles in step with the robot, the can's position as the
+# goal disc.
+
+# %%
+poses = trace[["x", "y", "yaw"]].to_numpy()
+poses = np.column_stack([poses[:, :2], np.full(len(poses), 0.096), poses[:, 2]])  # base z
+can = trace[["target_x", "target_y"]].iloc[0].to_numpy()
+replay = flat_episode(
+    search.search_layout(),
+    poses,
+    search.CONTROL_DT,
+    [can],
+    size=(0.21, 0.21, 0.192),
+    goal_radius=search.GOAL_RADIUS,
+)
+page = replay.save(
+    out,
+    "replay_search",
+    title="dqn_object_search: one search",
+    caption=f"DDQN seed {first_ddqn.seed}: {len(trace) - 1} steps of {search.CONTROL_DT:g} s "
+    f"from exploring to {trace['event'].iloc[-1]}. Drag to orbit; the robot replays its poses.",
+)
+Markdown(
+    f"3-D replay: [{page.name}]({page.name}) ({page.stat().st_size / 1e6:.1f} MB, "
+    f"{replay.commands} meshcat commands, {replay.frames} frames at {replay.rate} per s)."
+)
+
 
 # %% [markdown]
 # ## 5. The two detectors: does the geometric stand-in see what the camera sees?

@@ -51,6 +51,7 @@ from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
 from roughnav.papers.td3_skid_steer import analysis, evaluate, figures, train
 from roughnav.papers.td3_skid_steer.config import WORLDS, variant_name
 from roughnav.plotting import save_figure, use_style
+from roughnav.replay import flat_episode
 from roughnav.results import save_table, write_metrics
 
 use_style()
@@ -350,6 +351,36 @@ save_figure(fig, out, "fig9_10_11_trajectories")
 print(f"{len(traj['A'])} sample episodes per world: " + "; ".join(
     f"{w} " + ", ".join(f"{n} {o}" for o, n in t["outcome"].value_counts().sort_index().items())
     for w, t in traj.items()) + ".")  # fmt: skip
+
+# %% [markdown]
+# One of those runs in C, the world of narrow passages, as a 3-D replay (meshcat, one static
+# HTML file beside the figures): the Husky as a box of its size (its chassis, 0.1–0.36 m above
+# the ground) along its recorded poses.
+
+# %%
+runs_c = traj["C"]
+shown = next((k for k, o in enumerate(runs_c["outcome"]) if o == "success"), 0)
+replay = flat_episode(
+    evaluate.world_layout("C"),
+    runs_c.attrs["poses"][shown],
+    ss.CONTROL_DT,
+    [runs_c.attrs["goals"][shown]],
+    size=(0.99, 0.67, 0.28),
+    goal_radius=ss.GOAL_RADIUS,
+    centre_above_base=0.22,
+)
+page = replay.save(
+    out,
+    "replay_C",
+    title="td3_skid_steer: a test run in environment C",
+    caption=f"TD3 trained in B, test episode {shown} in C: {runs_c['outcome'].iloc[shown]} "
+    f"after {runs_c['steps'].iloc[shown]} steps of {ss.CONTROL_DT:g} s. Drag to orbit.",
+)
+Markdown(
+    f"3-D replay: [{page.name}]({page.name}) ({page.stat().st_size / 1e6:.1f} MB, "
+    f"{replay.commands} meshcat commands, {replay.frames} frames at {replay.rate} per s)."
+)
+
 
 # %% [markdown]
 # ## 8. Pausing near the goal

@@ -1,13 +1,15 @@
 """3-D replays of episodes in meshcat, exported as one static HTML file that opens in any
 browser without a server (three.js inlined; the scene and its animation embedded).
 
-A replay is a scene (a terrain mesh or a ground plane, boxes and cylinders for obstacles, the
-goal) plus bodies that move (a vehicle box) along recorded poses, with the path drawn as a
-line. Nothing here knows a paper: any notebook passes its poses and its world, e.g.::
+A replay is a scene (a terrain mesh or a flat arena with its walls, boxes, cylinders and
+spheres, the goals) plus bodies that move (a vehicle box along recorded poses, moving obstacles
+along their paths), with the path drawn as a line. Every moving body is a track of one
+animation, so they play in step. Nothing here knows a paper: any notebook passes its poses and
+its world, e.g.::
 
     replay = Replay()
-    replay.terrain(heights, extent)              # or replay.ground(size)
-    replay.goal(goal_xy, z)
+    replay.terrain(heights, extent)              # or replay.arena(layout, duration)
+    replay.goal(goal_xy, z)                      # or replay.goals([(x, y), ...])
     replay.vehicle(poses, dt, size=(0.6, 0.5, 0.3))
     replay.save(out, "replay")
 
@@ -31,6 +33,7 @@ import numpy as np
 import umsgpack
 
 from roughnav.results import out_path
+from roughnav.sim.arenas import Layout, MovingObstacle, Obstacle
 
 _VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 _PAGE = """<!DOCTYPE html>
@@ -102,6 +105,11 @@ class Replay:
         self.vis["/Background"].set_property("top_color", [0.9, 0.93, 1.0])
         self.vis["/Background"].set_property("bottom_color", [1.0, 1.0, 1.0])
         self.frames = 0
+        self.rate = 30
+        """Animation frames per second."""
+        self._animation = meshcat.animation.Animation(default_framerate=self.rate)
+        self._animated = False
+        self._sent = False
 
     @property
     def commands(self) -> int:
@@ -136,12 +144,62 @@ class Replay:
         node.set_object(g.Box(list(size)), g.MeshLambertMaterial(color=colour))
         node.set_transform(tf.translation_matrix(list(centre)) @ tf.rotation_matrix(yaw, [0, 0, 1]))
 
-    def goal(self, xy: Sequence[float], z: float, radius: float = 0.5) -> None:
+    def obstacle(self, name: str, obstacle: Obstacle, colour: int = 0x7A6A5A) -> None:
+        """A static obstacle standing on the ground: a box, an upright cylinder or a sphere."""
+        node = self.vis[f"world/obstacles/{name}"]
+        node.set_object(_geometry(obstacle), g.MeshLambertMaterial(color=colour))
+        node.set_transform(_placement(obstacle, obstacle.x, obstacle.y))
+
+    def arena(self, layout: Layout, duration: float = 0.0, dt: float = 0.1) -> None:
+        """A flat arena: its floor, boundary walls, static obstacles, and its moving obstacles
+        animated along their paths for ``duration`` s (a key frame every ``dt`` s)."""
+        sx, sy, t = layout.size_x, layout.size_y, layout.wall_thickness
+        self.ground((sx + 2 * t, sy + 2 * t))
+        if layout.walls:
+            h = layout.wall_height
+            sides = {
+                "north": (0.0, 0.5 * (sy + t), sx + 2 * t, t),
+                "south": (0.0, -0.5 * (sy + t), sx + 2 * t, t),
+                "east": (0.5 * (sx + t), 0.0, t, sy),
+                "west": (-0.5 * (sx + t), 0.0, t, sy),
+            }
+            for name, (x, y, lx, ly) in sides.items():  # fmt: skip
+                self.box(f"wall_{name}", (x, y, 0.5 * h), (lx, ly, h), colour=0x9A9A94)
+        for k, obstacle in enumerate(layout.obstacles):
+            self.obstacle(f"static{k}", obstacle)
+        times = np.arange(0.0, duration + 1e-9, dt) if duration > 0 else np.zeros(1)
+        for k, mover in enumerate(layout.moving):
+            self.mover(f"moving{k}", mover, times)
+
+    def mover(self, name: str, mover: MovingObstacle, times: np.ndarray) -> None:
+        """A moving obstacle (orange), at its path position at each of ``times`` (s)."""
+        path = f"world/moving/{name}"
+        self.vis[path].set_object(_geometry(mover.obstacle),
+                                  g.MeshLambertMaterial(color=0xFF7F0E))  # fmt: skip
+        for t in np.atleast_1d(times):
+            x, y = mover.position(float(t))
+            self._key(path, float(t), _placement(mover.obstacle, x, y))
+
+    def goals(self, points: Sequence[Sequence[float]], z: float = 0.0, radius: float = 0.2) -> None:
+        """Several goals in the order they are driven to, each a translucent disc (the first
+        darkest) with a post."""
+        for k, xy in enumerate(points):
+            opacity = 0.8 - 0.45 * k / max(1, len(points) - 1)
+            self.goal(xy, z, radius, name=f"goal{k}", opacity=opacity)
+
+    def goal(
+        self,
+        xy: Sequence[float],
+        z: float,
+        radius: float = 0.5,
+        name: str = "goal",
+        opacity: float = 0.5,
+    ) -> None:
         """The goal: a translucent green disc of ``radius`` m and a marker post."""
-        node = self.vis["world/goal"]
+        node = self.vis[f"world/{name}"]
         node.set_object(
             g.Cylinder(0.05, radius),
-            g.MeshLambertMaterial(color=0x2CA02C, opacity=0.5, transparent=True),
+            g.MeshLambertMaterial(color=0x2CA02C, opacity=opacity, transparent=True),
         )
         # meshcat's cylinder stands along y: turn it upright
         node.set_transform(
@@ -171,21 +229,37 @@ class Replay:
         per second; the box's centre sits ``centre_above_base`` m above the base frame (0 for
         a robot whose base frame is its chassis centre)."""
         poses = np.asarray(poses, dtype=float)
+        if poses.ndim != 2 or poses.shape[1] != 4:
+            raise ValueError(f"poses: expected (N, 4) x, y, z, yaw, got {poses.shape}")
+        if rate != self.rate:
+            raise ValueError(f"rate: this replay animates at {self.rate} frames per second")
         node = self.vis["world/vehicle"]
         node.set_object(g.Box(list(size)), g.MeshLambertMaterial(color=colour))
-        anim = meshcat.animation.Animation(default_framerate=rate)
-        per_pose = dt * rate
         for k, (x, y, z, yaw) in enumerate(poses):
-            with anim.at_frame(self.vis, round(k * per_pose)) as frame:
-                frame["world/vehicle"].set_transform(
-                    tf.translation_matrix([x, y, z + centre_above_base])
-                    @ tf.rotation_matrix(yaw, [0, 0, 1])
-                )
-        self.frames = round((len(poses) - 1) * per_pose) + 1
-        self.vis.set_animation(anim, play=True, repetitions=1000)
+            self._key(
+                "world/vehicle",
+                k * dt,
+                tf.translation_matrix([x, y, z + centre_above_base])
+                @ tf.rotation_matrix(yaw, [0, 0, 1]),
+            )
+
+    def _key(self, path: str, t: float, transform: np.ndarray) -> None:
+        """A key frame of ``path`` at ``t`` s in the one animation every moving body shares."""
+        frame = round(t * self.rate)
+        with self._animation.at_frame(self.vis, frame) as f:
+            f[path].set_transform(transform)
+        self.frames = max(self.frames, frame + 1)
+        self._animated = True
+
+    def _send_animation(self) -> None:
+        if self._animated and not self._sent:
+            self.vis.set_animation(self._animation, play=True, repetitions=1000)
+            self._sent = True
 
     def html(self, title: str = "roughnav replay", caption: str = "") -> str:
-        """The page: the viewer's script, then every recorded command."""
+        """The page: the viewer's script, then every recorded command (the animation, sent
+        once, last)."""
+        self._send_animation()
         commands = ",".join(f'"{base64.b64encode(c).decode()}"' for c in self.window.commands)
         return _PAGE.format(
             title=title, caption=caption, viewer=_VIEWER_JS.read_text(), commands=commands
@@ -200,3 +274,40 @@ class Replay:
         tmp.write_text(self.html(title, caption), encoding="utf-8")
         tmp.replace(target)
         return target
+
+
+def flat_episode(
+    layout: Layout,
+    poses: np.ndarray,
+    dt: float,
+    goals: Sequence[Sequence[float]],
+    size: Sequence[float],
+    goal_radius: float = 0.2,
+    centre_above_base: float = 0.0,
+) -> Replay:
+    """One episode in a flat arena: the arena (its movers animated for the episode's length),
+    the goals in order, the driven path and the vehicle, a box of ``size`` along ``poses``
+    (N, 4: x, y, z of the base frame, yaw; one every ``dt`` s)."""
+    poses = np.asarray(poses, dtype=float)
+    replay = Replay()
+    replay.arena(layout, duration=(len(poses) - 1) * dt, dt=max(dt, 0.1))
+    replay.goals(goals, radius=goal_radius)
+    replay.path(poses[:, :3], lift=0.02)
+    replay.vehicle(poses, dt, size=size, centre_above_base=centre_above_base)
+    return replay
+
+
+def _geometry(obstacle: Obstacle) -> Any:
+    if obstacle.shape == "box":
+        return g.Box([2 * obstacle.half_x, 2 * obstacle.half_y, obstacle.height])
+    if obstacle.shape == "cylinder":
+        return g.Cylinder(obstacle.height, obstacle.half_x)
+    return g.Sphere(obstacle.half_x)
+
+
+def _placement(obstacle: Obstacle, x: float, y: float) -> np.ndarray:
+    """Where an obstacle's shape goes for a footprint centred at ``(x, y)`` on the ground."""
+    centre = tf.translation_matrix([x, y, 0.5 * obstacle.height])
+    if obstacle.shape == "cylinder":  # meshcat's cylinder stands along y: turn it upright
+        return centre @ tf.rotation_matrix(math.pi / 2, [1, 0, 0])
+    return centre @ tf.rotation_matrix(obstacle.yaw, [0, 0, 1])

@@ -114,13 +114,14 @@ def drive_targets(
     ``timeout`` (no arrival within ``max_steps_per_target`` steps; the next target is
     drawn where the robot is). With ``targets`` the targets are those points in order, else
     drawn by the env's seeded generator. ``attrs["trajectories"]`` holds each target's driven
-    points and ``attrs["final_obs"]`` the observation its last step returned.
+    points, ``attrs["poses"]`` its poses (world time, x, y, z, yaw; an array a target) and
+    ``attrs["final_obs"]`` the observation its last step returned.
     """
     env_u = env.unwrapped
     obs, _ = env.reset(seed=seed)
     policy.reset()
     dt = env_u.world.control_dt
-    rows, traj, finals = [], [], []
+    rows, traj, finals, poses = [], [], [], []
     for k in range(n_targets):
         if targets is not None:
             obs = env_u.set_goal(targets[k])
@@ -129,10 +130,12 @@ def drive_targets(
         path, steps, outcome = 0.0, 0, "timeout"
         px, py = start.x, start.y
         points = [(px, py)]
+        posed = [(env_u.world.time, start.x, start.y, start.z, start.yaw)]
         while steps < max_steps_per_target:
             obs, _, terminated, _, info = env.step(policy.act(obs))
             steps += 1
             s = env_u.robot.state()
+            posed.append((env_u.world.time, s.x, s.y, s.z, s.yaw))
             path += math.hypot(s.x - px, s.y - py)
             px, py = s.x, s.y
             points.append((px, py))
@@ -157,6 +160,7 @@ def drive_targets(
             }
         )
         traj.append(points)
+        poses.append(np.array(posed))
         finals.append(np.array(obs, dtype=np.float32))
         if outcome == "collision":
             obs, _ = env.reset()
@@ -165,6 +169,7 @@ def drive_targets(
             obs = env_u.set_goal()
     table = pd.DataFrame(rows)
     table.attrs["trajectories"] = traj
+    table.attrs["poses"] = poses
     table.attrs["final_obs"] = finals
     return table
 

@@ -11,13 +11,20 @@ import warnings
 from pathlib import Path
 from typing import Any, Self
 
+import numpy as np
 import pandas as pd
 
 from roughnav import paths
 from roughnav.agents.policy import Policy, SB3Policy
 from roughnav.agents.td3 import QStatTD3
 from roughnav.config import ParameterError
-from roughnav.envs.skid_steer import CONTROL_DT, GOAL_RADIUS, V_MAX
+from roughnav.envs.skid_steer import (
+    CONTROL_DT,
+    GOAL_RADIUS,
+    V_MAX,
+    WORLD_LAYOUT_SEEDS,
+    WORLD_SPECS,
+)
 from roughnav.evaluation import saved_runs
 from roughnav.experiment import EVAL_SEED_OFFSET, MODEL_FILE, RunSpec, load_params, parallel_map
 from roughnav.papers.td3_skid_steer.config import (
@@ -29,6 +36,7 @@ from roughnav.papers.td3_skid_steer.config import (
     variant_name,
 )
 from roughnav.papers.td3_skid_steer.train import make_env
+from roughnav.sim.arenas import Layout, generate_layout
 
 
 def load_model(path: Path) -> QStatTD3:
@@ -51,6 +59,12 @@ class Td3Policy(SB3Policy):
         return cls(load_model(path))
 
 
+def world_layout(world: str) -> Layout:
+    """Environment ``world``'s fixed layout (its spec drawn with its layout seed), as the env
+    builds it."""
+    return generate_layout(WORLD_SPECS[world], np.random.default_rng(WORLD_LAYOUT_SEEDS[world]))
+
+
 def run_episodes(
     policy: Policy,
     world: str,
@@ -65,11 +79,11 @@ def run_episodes(
     Columns: ``outcome`` (success / collision / timeout), ``steps``, ``time_s``, ``path_m``,
     ``start_distance_m``, ``near_goal_s`` (time within :data:`NEAR_GOAL` of the goal before
     the episode ended), ``near_goal_excess_s`` (the same less the time a straight drive at
-    v_max spends there, for successes), ``min_clearance_m``. Trajectories, goals and
-    commands are in ``attrs``.
+    v_max spends there, for successes), ``min_clearance_m``. Trajectories (x, y), poses
+    (x, y, z, yaw; an array an episode) and goals are in ``attrs``.
     """
     env = make_env(world, robot, physics_hz=physics_hz, goal_sigma=goal_sigma)
-    rows, trajectories, goals = [], [], []
+    rows, trajectories, goals, poses = [], [], [], []
     try:
         for k in range(n_episodes):
             obs, info = env.reset(seed=seed * 100_003 + k)
@@ -78,6 +92,7 @@ def run_episodes(
             s = u.robot.state()
             goal = tuple(u.goal)
             points, path, near, clearance = [(s.x, s.y)], 0.0, 0, math.inf
+            posed = [(s.x, s.y, s.z, s.yaw)]
             steps, outcome = 0, "timeout"
             while True:
                 obs, _, terminated, truncated, info = env.step(policy.act(obs))
@@ -86,6 +101,7 @@ def run_episodes(
                 path += math.hypot(s2.x - s.x, s2.y - s.y)
                 s = s2
                 points.append((s.x, s.y))
+                posed.append((s.x, s.y, s.z, s.yaw))
                 near += int(info["distance"] < NEAR_GOAL)
                 clearance = min(clearance, info["clearance"])
                 if info["is_success"]:
@@ -112,12 +128,14 @@ def run_episodes(
                 }
             )
             trajectories.append(points)
+            poses.append(np.array(posed))
             goals.append(goal)
     finally:
         env.close()
     table = pd.DataFrame(rows)
     table.attrs["trajectories"] = trajectories
     table.attrs["goals"] = goals
+    table.attrs["poses"] = poses
     return table
 
 

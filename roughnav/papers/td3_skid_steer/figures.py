@@ -14,9 +14,8 @@ import pandas as pd
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from roughnav.envs.skid_steer import WORLD_LAYOUT_SEEDS, WORLD_SPECS
+from roughnav.papers.td3_skid_steer.evaluate import world_layout
 from roughnav.plotting import draw_layout, mean_band, save_figure, use_style
-from roughnav.sim.arenas import generate_layout
 
 STEPS = "training step (environment steps)"
 """The x label of every training curve."""
@@ -96,9 +95,7 @@ def plot_trajectories(runs: dict[str, pd.DataFrame]) -> plt.Figure:
     colours = OUTCOME_COLOURS
     fig, axes = plt.subplots(1, len(runs), figsize=(5.2 * len(runs), 5.4))
     for ax, (world, table) in zip(np.atleast_1d(axes), runs.items(), strict=True):
-        layout = generate_layout(
-            WORLD_SPECS[world], np.random.default_rng(WORLD_LAYOUT_SEEDS[world])
-        )
+        layout = world_layout(world)
         draw_layout(ax, layout)
         for outcome, points, goal in zip(table["outcome"], table.attrs["trajectories"],
                                          table.attrs["goals"], strict=True):  # fmt: skip
