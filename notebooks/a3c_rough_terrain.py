@@ -35,6 +35,7 @@ seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"workers": 4, "total_steps": 300000}
 out_dir = "../results/a3c_rough_terrain/lab"  # where figures, tables, agents and metrics go
 throughput_steps = None  # steps per throughput run (1, 2 workers); None: min(3000, total_steps)
+solutions = False  # True: the instructor's answers fill in every exercise
 
 # %% [markdown]
 # ## 1. The setup, as the paper states it
@@ -50,7 +51,7 @@ import pandas as pd
 import torch
 from IPython.display import Markdown, display
 
-from roughnav import registry, sweep_merge, verdicts
+from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.experiment import AGENTS_DIR, load_episodes, run_all
 from roughnav.papers.a3c_rough_terrain import analysis, evaluate, figures, train
 from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, POLICIES, condition_name
@@ -379,7 +380,9 @@ found = [
 Markdown(verdicts.found_section(found, table))
 
 # %% [markdown]
-# ## Exercises
+# ## Going further
+#
+# Open questions, each a change of a few lines and a run at the quick profile.
 #
 # 1. Train with more workers on a machine with more cores (`overrides={"workers": 8}`): how do
 #    the steps per second (section 7) and the training curves of section 4 change?
@@ -387,3 +390,41 @@ Markdown(verdicts.found_section(found, table))
 #    `TerrainA3CNet.features`): how close does the agent come to the straight-to-goal row?
 # 3. Change the control period (`CONTROL_PERIOD` in the config) to 0.1 s: what happens to the
 #    cumulative reward of Fig. 5, and why (eq. 4's μ / Δt)?
+
+# %% [markdown]
+# ## Exercises that check themselves
+#
+# Each exercise ends in a cell that checks your answer against the package's own code (the
+# env's reward, the learner's target, the robot's kinematics) and says what to look at when it
+# is not right yet. Replace the `None` and run the cell; it never stops the notebook. An
+# instructor runs the notebook with `solutions=True` (papermill `-p solutions True`) to see
+# every check pass with the answers of `roughnav/papers/a3c_rough_terrain/solutions.py`.
+#
+# **Exercise 1 (eq. 4 by hand).** The closest the robot has been to its goal is 3.00 m; after
+# this 0.2 s step it is 2.94 m away, neither at the goal nor failed. What reward does eq. 4
+# pay?
+
+# %%
+answer_1 = None  # a number
+exercises.check("a3c_rough_terrain", "eq4_reward", answer_1, solutions=solutions, out_dir=out)
+
+# %% [markdown]
+# **Exercise 2 (the n-step returns of eq. 2).** A worker's segment earns the rewards
+# 0.01, 0.02, 0, −0.5, the last a failure that ends the episode. With Γ = 0.99, what return
+# R_t does A3C compute for each of the four steps? Give a list, R_0 first.
+
+# %%
+answer_2 = None  # a list of four numbers
+exercises.check("a3c_rough_terrain", "n_step_returns", answer_2, solutions=solutions,
+                out_dir=out)  # fmt: skip
+
+# %% [markdown]
+# **Exercise 3 (what counts as traversable).** The terrains are generated to a traversable
+# share, judged cell by cell with the env's limits (25° of slope, a 0.15 m step within the
+# robot's 0.5 m footprint, on a 0.1 m grid). What is the steepest plain hillside, in degrees,
+# on which every cell counts as traversable?
+
+# %%
+answer_3 = None  # degrees
+exercises.check("a3c_rough_terrain", "steepest_plane", answer_3, solutions=solutions,
+                out_dir=out)  # fmt: skip

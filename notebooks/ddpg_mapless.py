@@ -31,6 +31,7 @@ profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never 
 seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"gamma": 0.95}
 out_dir = "../results/ddpg_mapless/lab"  # where figures, tables, agents and metrics go
+solutions = False  # True: the instructor's answers fill in every exercise
 
 # %% [markdown]
 # ## 1. The setup, as the paper states it
@@ -44,7 +45,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from roughnav import registry, sweep_merge, verdicts
+from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.evaluation import interval_estimate
 from roughnav.experiment import MODEL_FILE, load_episodes, run_all
 from roughnav.papers.ddpg_mapless import analysis, evaluate, figures, train
@@ -586,7 +587,9 @@ paragraphs = analysis.found_paragraphs(
 display(Markdown(verdicts.found_section(paragraphs, reported)))
 
 # %% [markdown]
-# ## Exercises
+# ## Going further
+#
+# Open questions, each a change of a few lines and a run at the quick profile.
 #
 # 1. Set `overrides={"steps_stage_a": 5000}` (a short pretraining): how do the curriculum
 #    and training on stage (b)'s world from scratch compare now?
@@ -596,3 +599,46 @@ display(Markdown(verdicts.found_section(paragraphs, reported)))
 #    circles of Fig. 5 shrink?
 # 4. Give the policy 20 beams instead of 10 (`roughnav.envs.mapless.MaplessNavEnv` builds its
 #    lidar in ten lines). Does unseen env 2 get easier?
+
+# %% [markdown]
+# ## Exercises that check themselves
+#
+# Each exercise ends in a cell that checks your answer against the package's own code (the
+# env's reward, the learner's target, the robot's kinematics) and says what to look at when it
+# is not right yet. Replace the `None` and run the cell; it never stops the notebook. An
+# instructor runs the notebook with `solutions=True` (papermill `-p solutions True`) to see
+# every check pass with the answers of `roughnav/papers/ddpg_mapless/solutions.py`.
+#
+# **Exercise 1 (the reward by hand).** A step takes the robot from 1.20 m to 1.17 m from its
+# target, without arriving or colliding. What reward does the paper's reward (Sec. III-C) pay?
+
+# %%
+answer_1 = None  # a number
+exercises.check("ddpg_mapless", "progress_reward", answer_1, solutions=solutions, out_dir=out)
+
+# %% [markdown]
+# **Exercise 2 (move the goal threshold).** Fig. 5's sequence counts a target reached when the
+# robot's centre comes within 0.5 m of it. How many of its targets would count with 0.7 m?
+# The run kept every target's driven points, `fig5["ddpg"].attrs["trajectories"]` (a list of
+# (x, y) per target, in the table's order), and the table has each target's `goal_x`, `goal_y`
+# and `outcome`.
+
+# %%
+answer_2 = None  # an integer
+exercises.check("ddpg_mapless", "arrive_threshold", answer_2, solutions=solutions, out_dir=out,
+                table=fig5["ddpg"])  # fmt: skip
+
+# %% [markdown]
+# **Exercise 3 (add lidar noise).** Real range finders are noisy. Write
+# `add_range_noise(obs, sigma, rng)`: the 14-value observation with Gaussian noise of standard
+# deviation `sigma` (in the observation's units, m / 3.5 m) added to its 10 ranges only,
+# clipped to [0, 1]; `rng` is a `numpy.random.Generator`.
+
+
+# %%
+def add_range_noise(obs, sigma, rng):
+    """TODO"""
+    return None  # your code
+
+
+exercises.check("ddpg_mapless", "lidar_noise", add_range_noise, solutions=solutions, out_dir=out)

@@ -32,6 +32,7 @@ profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never 
 seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"gamma": 0.95}
 out_dir = "../results/dqn_object_search/lab"  # where figures, tables, agents and metrics go
+solutions = False  # True: the instructor's answers fill in every exercise
 
 # %% [markdown]
 # ## 1. The setup, as the paper states it
@@ -45,7 +46,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from roughnav import registry, sweep_merge, verdicts
+from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.envs import object_search as search
 from roughnav.evaluation import interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
@@ -379,7 +380,9 @@ _ = write_metrics(
 Markdown(verdicts.found_section(analysis.found_paragraphs(rows, evidence), table))
 
 # %% [markdown]
-# ## Exercises
+# ## Going further
+#
+# Open questions, each a change of a few lines and a run at the quick profile.
 #
 # 1. Turn the shaping off (`SearchReward` with the heading term multiplied by zero): can the
 #    agents still learn from +500 / +100 / −100 alone in this budget?
@@ -387,3 +390,48 @@ Markdown(verdicts.found_section(analysis.found_paragraphs(rows, evidence), table
 #    does the agent approach the can faster?
 # 3. Train with the pixel detector (`train.make_env(0.0, detector="pixel")`): what does it cost
 #    per step, and does the policy change?
+
+# %% [markdown]
+# ## Exercises that check themselves
+#
+# Each exercise ends in a cell that checks your answer against the package's own code (the
+# env's reward, the learner's target, the robot's kinematics) and says what to look at when it
+# is not right yet. Replace the `None` and run the cell; it never stops the notebook. An
+# instructor runs the notebook with `solutions=True` (papermill `-p solutions True`) to see
+# every check pass with the answers of `roughnav/papers/dqn_object_search/solutions.py`.
+#
+# **Exercise 1 (swap DQN for Double DQN).** Write the Double DQN target for a batch:
+# `ddqn_target(rewards, dones, q_online_next, q_target_next, gamma)`, with `rewards` and
+# `dones` of shape (B,) and the two networks' Q-values at the next states of shape (B, A).
+# The check compares it with the package's `DoubleDQN` on a random batch.
+
+
+# %%
+def ddqn_target(rewards, dones, q_online_next, q_target_next, gamma):
+    """TODO"""
+    return None  # your code: shape (B,)
+
+
+exercises.check("dqn_object_search", "double_dqn_target", ddqn_target, solutions=solutions,
+                out_dir=out)  # fmt: skip
+
+# %% [markdown]
+# **Exercise 2 (the discount and the horizon).** The +500 of the first detection is paid on the
+# 20th step from now, nothing before it (the first step's reward counts undiscounted). What is
+# it worth now with the paper's γ = 0.99, and with γ = 0.9? Give `(worth at 0.99, worth at 0.9)`.
+
+# %%
+answer_2 = None  # a pair of numbers
+exercises.check("dqn_object_search", "discounted_detection", answer_2, solutions=solutions,
+                out_dir=out)  # fmt: skip
+
+# %% [markdown]
+# **Exercise 3 (move the goal threshold).** The search of section 4 ends when the robot comes
+# within 0.2 m of the can. At which step `t` of `trace` would it have ended with a 0.4 m
+# threshold? (`trace` has the pose `x`, `y` and the can's `target_x`, `target_y` at every
+# step; -1 if it never comes that close.)
+
+# %%
+answer_3 = None  # an integer step
+exercises.check("dqn_object_search", "goal_radius", answer_3, solutions=solutions, out_dir=out,
+                trace=trace)  # fmt: skip

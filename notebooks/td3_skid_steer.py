@@ -34,6 +34,7 @@ profile = "quick"  # budget profile: smoke | quick | paper (budgets only, never 
 seeds = None  # training seeds, e.g. [0, 1, 2]; None takes the profile's default
 overrides = {}  # config overrides by field name, e.g. {"train_worlds": ["A", "B", "C"]}
 out_dir = "../results/td3_skid_steer/lab"  # where figures, tables, agents and metrics go
+solutions = False  # True: the instructor's answers fill in every exercise
 
 # %% [markdown]
 # ## 1. The setup, as the paper states it
@@ -44,7 +45,7 @@ from pathlib import Path
 import pandas as pd
 from IPython.display import Markdown, display
 
-from roughnav import registry, sweep_merge, verdicts
+from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.envs import skid_steer as ss
 from roughnav.evaluation import Estimate, interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
@@ -503,7 +504,9 @@ found = analysis.found_paragraphs(rows, causes) + analysis.found_paragraphs(
 Markdown(verdicts.found_section(found, table))
 
 # %% [markdown]
-# ## Exercises
+# ## Going further
+#
+# Open questions, each a change of a few lines and a run at the quick profile.
 #
 # 1. Train with Cimurs' γ = 0.99999 (`overrides={"gamma": 0.99999}`): does the agent still
 #    arrive, or does it stop short as section 1 predicts?
@@ -512,3 +515,39 @@ Markdown(verdicts.found_section(found, table))
 #    to the Husky's, at what fraction of the cost per step?
 # 3. Lower the wheel friction (`roughnav.sim.robots.Husky(wheel_friction=0.5)`): how do χ
 #    and the success rate change?
+
+# %% [markdown]
+# ## Exercises that check themselves
+#
+# Each exercise ends in a cell that checks your answer against the package's own code (the
+# env's reward, the learner's target, the robot's kinematics) and says what to look at when it
+# is not right yet. Replace the `None` and run the cell; it never stops the notebook. An
+# instructor runs the notebook with `solutions=True` (papermill `-p solutions True`) to see
+# every check pass with the answers of `roughnav/papers/td3_skid_steer/solutions.py`.
+#
+# **Exercise 1 (the eq. 11 reward by hand).** A step ends 2.0 m from the goal with a heading
+# error of 0.5 rad, commanding v = 0.8 m/s and ω = −0.4 rad/s, without arriving or colliding.
+# What does eq. 11 pay?
+
+# %%
+answer_1 = None  # a number
+exercises.check("td3_skid_steer", "eq11_reward", answer_1, solutions=solutions, out_dir=out)
+
+# %% [markdown]
+# **Exercise 2 (the discount that makes lingering pay).** Section 1 says that with the paper's
+# γ a robot that stops 0.5 m short of the goal, facing it, out-earns one that arrives (+100,
+# once). Below which γ does arriving pay more? Give the γ at which the two are worth the same.
+
+# %%
+answer_2 = None  # a number in (0, 1)
+exercises.check("td3_skid_steer", "break_even_gamma", answer_2, solutions=solutions,
+                out_dir=out)  # fmt: skip
+
+# %% [markdown]
+# **Exercise 3 (skid-steer kinematics).** For v = 0.5 m/s and ω = 1.0 rad/s, what wheel
+# angular speeds (rad/s) does the Husky command on its left and right side? Give
+# `(left, right)`.
+
+# %%
+answer_3 = None  # a pair of numbers
+exercises.check("td3_skid_steer", "wheel_speeds", answer_3, solutions=solutions, out_dir=out)

@@ -87,6 +87,24 @@ def test_notebook_runs_at_smoke_profile(paper_id, tmp_path):
     assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")
     assert (job.out_dir / "metrics.json").exists()
     assert list(job.out_dir.glob("*.png")) and list(job.out_dir.glob("*.md"))
+    assert list(job.out_dir.glob("replay_*.html")), "every notebook writes a 3-D replay"
+    # run as a student first meets it: every exercise says "not yet" with its hint
+    checks = json.loads((job.out_dir / "exercises.json").read_text())
+    assert len(checks) >= 3
+    assert all(c["status"] == "not yet" and "Hint:" in c["message"] for c in checks.values())
+
+
+@pytest.mark.parametrize("paper_id", list(registry.REGISTRY))
+def test_every_exercise_passes_with_the_instructors_solutions(paper_id, tmp_path, monkeypatch):
+    parameters = runner.Job.notebook_parameters
+    monkeypatch.setattr(runner.Job, "notebook_parameters",
+                        property(lambda job: {**parameters.fget(job), "solutions": True}))  # fmt: skip
+    [job] = runner.plan([paper_id], "smoke", results_dir=tmp_path)
+    [outcome] = runner.reproduce([job], progress=False, echo=lambda s: None)
+    assert outcome.status == "done", outcome.error
+    checks = json.loads((job.out_dir / "exercises.json").read_text())
+    assert len(checks) >= 3
+    assert {k: c["message"] for k, c in checks.items() if c["status"] != "done"} == {}
 
 
 def test_sync_of_an_agreeing_pair_leaves_the_notebook_as_it_is(copy):
