@@ -94,11 +94,11 @@ def test_a_wrong_a_todo_and_a_failing_answer_are_not_yet(paper, key):
 
 def test_the_context_dependent_answers_are_the_ones_hand_counted():
     # the 0.7 m radius counts the reached target and the collision that passed 0.6 m away
-    assert exercises.judge("ddpg_mapless", "arrive_threshold", 2,
-                           CONTEXT[("ddpg_mapless", "arrive_threshold")]).status == DONE  # fmt: skip
+    ddpg = CONTEXT[("ddpg_mapless", "arrive_threshold")]
+    assert exercises.judge("ddpg_mapless", "arrive_threshold", 2, ddpg).status == DONE
     # the trace comes within 0.4 m of the can (x = 2) at x = 1.65, step 5
-    assert exercises.judge("dqn_object_search", "goal_radius", 5,
-                           CONTEXT[("dqn_object_search", "goal_radius")]).status == DONE  # fmt: skip
+    dqn = CONTEXT[("dqn_object_search", "goal_radius")]
+    assert exercises.judge("dqn_object_search", "goal_radius", 5, dqn).status == DONE
     # the hand-worked numbers
     assert exercises.judge("a3c_rough_terrain", "eq4_reward", 0.015, {}).status == DONE
     assert exercises.judge("td3_skid_steer", "break_even_gamma", 0.97, {}).status == DONE

@@ -97,8 +97,8 @@ def test_notebook_runs_at_smoke_profile(paper_id, tmp_path):
 @pytest.mark.parametrize("paper_id", list(registry.REGISTRY))
 def test_every_exercise_passes_with_the_instructors_solutions(paper_id, tmp_path, monkeypatch):
     parameters = runner.Job.notebook_parameters
-    monkeypatch.setattr(runner.Job, "notebook_parameters",
-                        property(lambda job: {**parameters.fget(job), "solutions": True}))  # fmt: skip
+    with_solutions = property(lambda job: {**parameters.fget(job), "solutions": True})
+    monkeypatch.setattr(runner.Job, "notebook_parameters", with_solutions)
     [job] = runner.plan([paper_id], "smoke", results_dir=tmp_path)
     [outcome] = runner.reproduce([job], progress=False, echo=lambda s: None)
     assert outcome.status == "done", outcome.error
