@@ -208,15 +208,22 @@ def test_a_damaged_artifact_is_named_in_one_line_and_trained_again(toy, tmp_path
     assert capsys.readouterr().err == ""
 
 
+def _trained_base(module, root):
+    """A trained toy run whose record carries a sentinel wall time (12345 s), which no
+    training of the toy writes: a copy of it is told from a run trained anew."""
+    base = _spec(module, root)
+    run_all([base], progress=False)
+    record = json.loads((base.run_dir / TRAIN_RECORD).read_text())
+    record["wall_seconds"] = 12345.0
+    (base.run_dir / TRAIN_RECORD).write_text(json.dumps(record))
+    return base
+
+
 def test_a_run_done_in_the_reuse_folder_is_copied_not_trained(toy, tmp_path, monkeypatch):
     """A sweep point reuses its base folder's runs (REUSE_ENV): the same spec is copied with
     its record; another spec, or the same one under changed code, is trained."""
     folder, module = toy
-    base = _spec(module, tmp_path / "base")
-    run_all([base], progress=False)
-    record = json.loads((base.run_dir / TRAIN_RECORD).read_text())
-    record["wall_seconds"] = 12345.0  # a sentinel no training of this toy writes
-    (base.run_dir / TRAIN_RECORD).write_text(json.dumps(record))
+    base = _trained_base(module, tmp_path / "base")
     monkeypatch.setenv(REUSE_ENV, str(tmp_path / "base"))
     same, other = _spec(module, tmp_path / "point"), _spec(module, tmp_path / "point", 4.0)
     other = dataclasses.replace(other, variant="other")
@@ -232,11 +239,7 @@ def test_a_run_done_in_the_reuse_folder_is_copied_not_trained(toy, tmp_path, mon
 
 def test_a_copy_that_fails_leaves_nothing_and_the_run_is_trained(toy, tmp_path, monkeypatch):
     _, module = toy
-    base = _spec(module, tmp_path / "base")
-    run_all([base], progress=False)
-    record = json.loads((base.run_dir / TRAIN_RECORD).read_text())
-    record["wall_seconds"] = 12345.0  # a sentinel no training of this toy writes
-    (base.run_dir / TRAIN_RECORD).write_text(json.dumps(record))
+    _trained_base(module, tmp_path / "base")
 
     def full_disk(src, dst, *args, **kwargs):
         Path(dst).mkdir(parents=True)
