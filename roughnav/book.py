@@ -21,6 +21,7 @@ import csv
 import html
 import json
 import os
+import re
 import shutil
 from collections import Counter
 from dataclasses import dataclass, field
@@ -315,6 +316,27 @@ def _notebook_body(notebook: Path) -> str:
     return body
 
 
+_LOCAL_LINK = re.compile(r'(href|src)="(?![a-z][a-z0-9+.-]*:|#|/)([^"]+)"')
+
+
+def _localised(body: str, results_dir: Path, folder: Path, site: Path) -> str:
+    """``body`` with each link or source relative to the notebook's results folder (a replay,
+    a table, a GIF the notebook names) pointing at a copy in the site's folder of that name."""
+
+    def rewrite(match: re.Match[str]) -> str:
+        attribute, target = match.groups()
+        source = results_dir / folder / html.unescape(target)
+        if not source.is_file():
+            return match.group(0)
+        copy = site / folder / html.unescape(target)
+        if not copy.exists():
+            copy.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, copy)
+        return f'{attribute}="{html.escape((folder / html.unescape(target)).as_posix())}"'
+
+    return _LOCAL_LINK.sub(rewrite, body)
+
+
 def build(results_dir: Path = RESULTS_DIR, out_dir: Path = BUILD_DIR) -> Path:
     """Build the static book from ``results_dir`` into ``out_dir`` (replaced whole, through a
     temporary folder); return the index page."""
@@ -351,7 +373,9 @@ def build(results_dir: Path = RESULTS_DIR, out_dir: Path = BUILD_DIR) -> Path:
             "</iframe>\n"
             for r in row.replays
         )
-        body = header + replays + _notebook_body(results_dir / row.notebook)
+        folder = Path(row.notebook).parent
+        notebook = _localised(_notebook_body(results_dir / row.notebook), results_dir, folder, tmp)
+        body = header + replays + notebook
         page = _page(f"{row.paper_id} ({row.profile})", nav, body)
         (tmp / page_name(row.paper_id, row.profile)).write_text(page)
     index = markdown(index_markdown(results_dir, pages=True))

@@ -116,8 +116,19 @@ class Replay:
         """How many meshcat commands the page replays."""
         return len(self.window.commands)
 
+    def view(self, centre: Sequence[float], size: float) -> None:
+        """Aim the camera at ``centre`` (x, y, z) from far enough to see ``size`` m around it,
+        from the south-east and above (the viewer's default camera sits 3 m from the origin)."""
+        self.vis["/Cameras/default"].set_transform(tf.translation_matrix(list(centre)))
+        # the camera's own frame has y up: back along +x and -y (world), and up
+        d = 0.75 * size
+        self.vis["/Cameras/default/rotated/<object>"].set_property("position", [d, 0.9 * d, d])
+
     def terrain(self, heights: np.ndarray, extent: Sequence[float], stride: int = 1) -> None:
-        """The ground as a heightfield mesh, coloured by height."""
+        """The ground as a heightfield mesh, coloured by height; the camera sees all of it."""
+        x0, x1, y0, y1 = extent
+        self.view((0.5 * (x0 + x1), 0.5 * (y0 + y1), float(np.mean(heights))),
+                  max(x1 - x0, y1 - y0))  # fmt: skip
         mesh = terrain_mesh(heights, extent, stride)
         colours = height_colours(mesh.vertices[:, 2])
         mesh = g.TriangularMeshGeometry(mesh.vertices, mesh.faces, color=colours)
@@ -151,9 +162,12 @@ class Replay:
         node.set_transform(_placement(obstacle, obstacle.x, obstacle.y))
 
     def arena(self, layout: Layout, duration: float = 0.0, dt: float = 0.1) -> None:
-        """A flat arena: its floor, boundary walls, static obstacles, and its moving obstacles
-        animated along their paths for ``duration`` s (a key frame every ``dt`` s)."""
+        """A flat arena (centred on the origin, as :class:`~roughnav.sim.arenas.Arena` builds
+        it): its floor, boundary walls, static obstacles, and its moving obstacles animated
+        along their paths for ``duration`` s (a key frame every ``dt`` s); the camera sees
+        all of it."""
         sx, sy, t = layout.size_x, layout.size_y, layout.wall_thickness
+        self.view((0.0, 0.0, 0.0), max(sx, sy))
         self.ground((sx + 2 * t, sy + 2 * t))
         if layout.walls:
             h = layout.wall_height

@@ -91,3 +91,7 @@ def test_an_arena_draws_its_walls_and_obstacles_and_moves_its_movers_with_the_ve
     assert [k["time"] for k in keys] == [0, 30, 60, 90]
     assert [k["value"] for k in keys] == [pytest.approx([x, 1.0, 0.2]) for x in (0, 0.5, 1, 0.5)]
     assert replay.frames == 91
+    # the camera backs off to see the 4 m arena (the viewer's default sits 3 m away)
+    [aim] = [d for d in decoded if d["type"] == "set_property" and d["property"] == "position"]
+    assert aim["path"] == "/Cameras/default/rotated/<object>"
+    assert aim["value"] == pytest.approx([3.0, 2.7, 3.0])
