@@ -7,13 +7,15 @@ against a number typed beside it. The instructor's answers live in
 ``roughnav/papers/<id>/solutions.py`` (:data:`SOLUTIONS`), not in the notebook: the notebook's
 ``solutions`` parameter (papermill) makes :func:`check` judge them instead of the student's.
 
-:func:`check` never raises on a wrong answer: it prints one line, ``done: ...`` or
-``not yet: ...`` with a hint of what to look at, and records the outcome in
-``<out_dir>/exercises.json`` so that a test can read what every check said.
+:func:`check` never raises on a wrong answer: it says in one line ``done: ...`` or
+``not yet: ...`` with a hint of what to look at (the :class:`Outcome` it returns, which a
+notebook shows as one line), and records the outcome in ``<out_dir>/exercises.json`` so that
+a test can read what every check said.
 """
 
 from __future__ import annotations
 
+import html
 import importlib
 import json
 import os
@@ -41,11 +43,20 @@ class Exercise:
 
 @dataclass(frozen=True)
 class Outcome:
-    """What :func:`check` said."""
+    """What :func:`check` said; a notebook shows it as one line (its HTML form)."""
 
     key: str
+    title: str
     status: str
     message: str
+
+    def __str__(self) -> str:
+        return f"{self.title}: {self.status}: {self.message}"
+
+    def _repr_html_(self) -> str:
+        colour = "#2ca02c" if self.status == DONE else "#d62728"
+        return (f'<p><strong>{html.escape(self.title)}</strong>: <strong style="color: '
+                f'{colour}">{self.status}</strong>: {html.escape(self.message)}</p>')  # fmt: skip
 
 
 def _module(paper_id: str, name: str) -> Any:
@@ -80,16 +91,17 @@ def judge(paper_id: str, key: str, answer: Any, context: Mapping[str, Any]) -> O
     """The outcome of ``answer``: ``not yet`` with the hint when it is empty, wrong, or raises
     (its error named, no traceback); ``done`` when the check accepts it."""
     exercise = exercises(paper_id)[key]
+    title = exercise.title
     if _empty(answer):
-        return Outcome(key, NOT_YET, f"fill in your answer. Hint: {exercise.hint}")
+        return Outcome(key, title, NOT_YET, f"fill in your answer. Hint: {exercise.hint}")
     try:
         right, said = exercise.check(answer, context)
     except Exception as exc:  # a student's code may fail in any way: say how, not a traceback
-        return Outcome(key, NOT_YET, f"your answer raised {type(exc).__name__}: {exc}. "
-                                     f"Hint: {exercise.hint}")  # fmt: skip
+        return Outcome(key, title, NOT_YET, f"your answer raised {type(exc).__name__}: {exc}. "
+                                            f"Hint: {exercise.hint}")  # fmt: skip
     if right:
-        return Outcome(key, DONE, said)
-    return Outcome(key, NOT_YET, f"{said} Hint: {exercise.hint}")
+        return Outcome(key, title, DONE, said)
+    return Outcome(key, title, NOT_YET, f"{said} Hint: {exercise.hint}")
 
 
 def check(
@@ -101,26 +113,29 @@ def check(
     out_dir: str | Path | None = None,
     **context: Any,
 ) -> Outcome:
-    """Judge the student's ``answer`` (the instructor's with ``solutions``), print the verdict
-    in one line and record it in ``<out_dir>/exercises.json``."""
+    """Judge the student's ``answer`` (the instructor's with ``solutions``) and record the
+    outcome in ``<out_dir>/exercises.json``; the returned :class:`Outcome` is the cell's one
+    line of output."""
     if solutions:
         answer = solution(paper_id, key, context)
     outcome = judge(paper_id, key, answer, context)
-    title = exercises(paper_id)[key].title
-    print(f"{title}: {outcome.status}: {outcome.message}")
     if out_dir is not None:
-        record(Path(out_dir), outcome, title)
+        record(Path(out_dir), outcome)
     return outcome
 
 
-def record(out_dir: Path, outcome: Outcome, title: str) -> Path:
+def record(out_dir: Path, outcome: Outcome) -> Path:
     """Add ``outcome`` to ``out_dir/exercises.json`` (through a temporary file and a rename)."""
     path = out_dir / EXERCISES_FILE
     try:
         done = json.loads(path.read_text())
     except (OSError, ValueError):
         done = {}
-    done[outcome.key] = {"title": title, "status": outcome.status, "message": outcome.message}
+    done[outcome.key] = {
+        "title": outcome.title,
+        "status": outcome.status,
+        "message": outcome.message,
+    }
     out_dir.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     tmp.write_text(json.dumps(done, indent=2) + "\n")

@@ -103,3 +103,12 @@ def test_the_context_dependent_answers_are_the_ones_hand_counted():
     assert exercises.judge("a3c_rough_terrain", "eq4_reward", 0.015, {}).status == DONE
     assert exercises.judge("td3_skid_steer", "break_even_gamma", 0.97, {}).status == DONE
     assert exercises.judge("ddpg_mapless", "progress_reward", 15.0, {}).status == DONE
+
+
+def test_a_check_shows_as_one_escaped_line_in_a_notebook(tmp_path):
+    outcome = exercises.check("a3c_rough_terrain", "eq4_reward", 0.015, out_dir=tmp_path)
+    assert str(outcome).startswith("Exercise 1 (eq. 4 by hand): done: 0.015 is right")
+    wrong = exercises.judge("dqn_object_search", "double_dqn_target", lambda *a: 1 / 0, {})
+    shown = wrong._repr_html_()
+    assert shown.count("<p>") == 1 and "not yet" in shown
+    assert "q_target_next[a&#x27;]" in shown  # the hint's quote escaped, not read as markup
