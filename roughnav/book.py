@@ -304,8 +304,8 @@ def _notebook_body(notebook: Path) -> str:
     """The executed notebook as HTML: nbconvert's ``basic`` template (markup only, no script),
     outputs' images inline as data URIs; widget state (progress bars) dropped, since its
     renderer would load from the network."""
-    import nbformat
-    from nbconvert import HTMLExporter
+    import nbformat  # heavy (nbconvert, mistune): only when a book is built
+    from nbconvert import HTMLExporter  # heavy: only when a book is built
 
     nb = nbformat.read(notebook, as_version=4)
     nb.metadata.pop("widgets", None)
@@ -340,7 +340,7 @@ def _localised(body: str, results_dir: Path, folder: Path, site: Path) -> str:
 def build(results_dir: Path = RESULTS_DIR, out_dir: Path = BUILD_DIR) -> Path:
     """Build the static book from ``results_dir`` into ``out_dir`` (replaced whole, through a
     temporary folder); return the index page."""
-    import mistune
+    import mistune  # only when a book is built
 
     rows = glance_rows(results_dir)
     nav = _nav(rows)

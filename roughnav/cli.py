@@ -213,7 +213,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     )
     print()
     print(tabulate(runner.summary_rows(outcomes), headers="keys"))
-    from roughnav import book
+    from roughnav import book  # the registry and the verdict tables: see the module docstring
 
     index = book.write_index(args.results_dir or RESULTS_DIR)
     print(f"\nthe results at a glance: {runner.portable(index)}")
