@@ -16,9 +16,13 @@ import torch as th
 import torch.nn.functional as F
 from stable_baselines3 import DQN
 
+from roughnav.agents.lean import LeanDQNMixin
 
-class TdLoggingDQN(DQN):
-    """SB3's DQN, recording ``|y - Q(s, a)|`` averaged over each batch in ``td_errors``."""
+
+class TdLoggingDQN(LeanDQNMixin, DQN):
+    """SB3's DQN, recording ``|y - Q(s, a)|`` averaged over each batch in ``td_errors``;
+    ε-greedy actions without ``predict`` (:class:`~roughnav.agents.lean.LeanDQNMixin`: the
+    same numbers, less time)."""
 
     td_errors: list[float]
 

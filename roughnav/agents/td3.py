@@ -3,9 +3,10 @@
 stable-baselines3's :class:`~stable_baselines3.TD3` already is the algorithm of the paper
 (Fujimoto et al. 2018: clipped double Q, eq. 6; delayed policy updates; target policy
 smoothing; the critic loss of eq. 9 summed over the twin critics, the actor loss of eq. 8).
-:class:`QStatTD3` differs only in recording, for every call of ``train`` (one per episode when
-``train_freq=(1, "episode")`` and ``gradient_steps=-1``, as in Cimurs' code), what Cimurs'
-``train`` writes to TensorBoard: the mean and the maximum of the TD targets y over the
+:class:`QStatTD3` runs its update through :class:`~roughnav.agents.lean.LeanActorCritic` (the
+same numbers, less bookkeeping), which records, for every call of ``train`` (one per episode
+when ``train_freq=(1, "episode")`` and ``gradient_steps=-1``, as in Cimurs' code), what
+Cimurs' ``train`` writes to TensorBoard: the mean and the maximum of the TD targets y over the
 call's batches (``q_avg``, ``q_max``: Cimurs' ``av_Q`` and ``max_Q``) and the mean critic loss
 (``loss``: Cimurs' ``av_loss``). With ``n_steps`` > 1 (SB3's ``NStepReplayBuffer``) a target
 sums the next k ≤ n rewards, y = Σ_{i<k} γ^i r_i + γ^k (1 − done) min Q', k stopping early at
@@ -17,10 +18,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import torch as th
-import torch.nn.functional as F
 from stable_baselines3 import TD3
-from stable_baselines3.common.utils import polyak_update
+
+from roughnav.agents.lean import LeanActorCritic
 
 
 class NearObstacleExploration:
@@ -62,28 +62,18 @@ class NearObstacleExploration:
         return None
 
 
-class QStatTD3(TD3):
-    """SB3's TD3, keeping one row of Q statistics per ``train`` call in ``q_stats``.
-
-    Each row: ``updates`` (gradient steps so far), ``gradient_steps`` (in this call),
-    ``q_avg`` (mean of the batch-mean targets), ``q_max`` (largest target seen in the call)
-    and ``loss`` (mean critic loss). ``q_stats`` is not saved with the model. With
-    ``near_obstacle`` set (a :class:`NearObstacleExploration`), its spells replace the noisy
-    policy's actions while collecting experience (one env).
+class QStatTD3(LeanActorCritic, TD3):
+    """SB3's TD3 through :class:`~roughnav.agents.lean.LeanActorCritic`: the same update, with
+    one row of Q statistics per ``train`` call in ``q_stats`` and ``gradient_ratio`` gradient
+    steps per environment step. With ``near_obstacle`` set (a
+    :class:`NearObstacleExploration`), its spells replace the noisy policy's actions while
+    collecting experience (one env).
     """
 
-    q_stats: list[dict[str, float]]
     near_obstacle: NearObstacleExploration | None = None
-    gradient_ratio: float = 1.0
-    """Gradient steps per environment step: a ``train`` call asked for n steps (the episode's
-    length) runs ``max(1, round(gradient_ratio * n))``. Cimurs: 1."""
-
-    def _setup_model(self) -> None:
-        super()._setup_model()
-        self.q_stats = []
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "q_stats", "near_obstacle"]
+        return [*super()._excluded_save_params(), "near_obstacle"]
 
     def _sample_action(
         self, learning_starts: int, action_noise: Any = None, n_envs: int = 1
@@ -95,60 +85,3 @@ class QStatTD3(TD3):
                 buffer_action = override[None].copy()
                 action = self.policy.unscale_action(buffer_action)
         return action, buffer_action
-
-    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
-        if gradient_steps > 0 and self.gradient_ratio != 1.0:
-            gradient_steps = max(1, round(self.gradient_ratio * gradient_steps))
-        self.policy.set_training_mode(True)
-        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        actor_losses, critic_losses, q_means = [], [], []
-        q_max = -np.inf
-        for _ in range(gradient_steps):
-            self._n_updates += 1
-            data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
-            discounts = data.discounts if data.discounts is not None else self.gamma
-            with th.no_grad():
-                noise = data.actions.clone().data.normal_(0, self.target_policy_noise)
-                noise = noise.clamp(-self.target_noise_clip, self.target_noise_clip)
-                next_actions = (self.actor_target(data.next_observations) + noise).clamp(-1, 1)
-                next_q = th.cat(self.critic_target(data.next_observations, next_actions), dim=1)
-                next_q, _ = th.min(next_q, dim=1, keepdim=True)
-                target = data.rewards + (1 - data.dones) * discounts * next_q
-            q_means.append(float(target.mean()))
-            q_max = max(q_max, float(target.max()))
-            current = self.critic(data.observations, data.actions)
-            critic_loss = sum(F.mse_loss(q, target) for q in current)
-            assert isinstance(critic_loss, th.Tensor)
-            critic_losses.append(critic_loss.item())
-            self.critic.optimizer.zero_grad()
-            critic_loss.backward()
-            self.critic.optimizer.step()
-            if self._n_updates % self.policy_delay == 0:
-                actor_loss = -self.critic.q1_forward(
-                    data.observations, self.actor(data.observations)
-                ).mean()
-                actor_losses.append(actor_loss.item())
-                self.actor.optimizer.zero_grad()
-                actor_loss.backward()
-                self.actor.optimizer.step()
-                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
-                polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
-                polyak_update(
-                    self.critic_batch_norm_stats, self.critic_batch_norm_stats_target, 1.0
-                )
-                polyak_update(self.actor_batch_norm_stats, self.actor_batch_norm_stats_target, 1.0)
-        if gradient_steps > 0:
-            self.q_stats.append(
-                {
-                    "updates": self._n_updates,
-                    "gradient_steps": gradient_steps,
-                    "q_avg": float(np.mean(q_means)),
-                    "q_max": q_max,
-                    "loss": float(np.mean(critic_losses)),
-                }
-            )
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        if actor_losses:
-            self.logger.record("train/actor_loss", np.mean(actor_losses))
-        if critic_losses:
-            self.logger.record("train/critic_loss", np.mean(critic_losses))

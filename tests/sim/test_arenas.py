@@ -179,3 +179,23 @@ def test_named_four_corner_layout_builds_walls_and_four_cubes(world: World) -> N
     assert world.client.getNumBodies() == before
     with pytest.raises(ValueError, match="empty_4x4"):
         named_layout("five_corners")
+
+
+def test_a_cylinder_meets_rays_and_robots_on_its_surface_from_ground_to_top(world: World) -> None:
+    """A cylinder collides as a capsule whose straight part is the cylinder: a ray at any
+    height from the ground to the top stops on the cylinder's surface, and the caps are out
+    of the way (below the ground, above the top)."""
+    arena = Arena(world, Layout(6.0, 6.0, (Obstacle.cylinder(1.0, 0.0, radius=0.3, height=0.8),)))
+    body = arena.obstacle_ids[0]
+    c = world.client
+    heights = (0.01, 0.2, 0.4, 0.79)
+    hits = c.rayTestBatch([(-2.0, 0.0, z) for z in heights], [(4.0, 0.0, z) for z in heights])
+    for z, hit in zip(heights, hits, strict=True):
+        assert hit[0] == body
+        assert hit[3][0] == pytest.approx(0.7, abs=1e-4)  # 1.0 - radius
+        assert hit[3][2] == pytest.approx(z)
+    # off the axis the ray meets the round side: x = 1 - sqrt(r^2 - y^2)
+    hit = c.rayTest((-2.0, 0.2, 0.4), (4.0, 0.2, 0.4))[0]
+    assert hit[3][0] == pytest.approx(1.0 - math.sqrt(0.3**2 - 0.2**2), abs=1e-4)
+    (lo, hi) = c.getAABB(body)
+    assert lo[2] <= 0.0 and hi[2] >= 0.8  # the caps below the ground and above the top

@@ -120,7 +120,8 @@ def train(spec: RunSpec, out_dir: Path, progress: Progress) -> dict[str, Any]:
         exploration_fraction=p.exploration_fraction,
         exploration_initial_eps=p.exploration_initial_eps,
         exploration_final_eps=p.exploration_final_eps,
-        policy_kwargs={"net_arch": list(p.net_arch)},
+        # Adam fused into one kernel per update, as the actor-critics (agents.training)
+        policy_kwargs={"net_arch": list(p.net_arch), "optimizer_kwargs": {"fused": True}},
         seed=spec.seed,
         device=resolve_device(p.device),
     )
