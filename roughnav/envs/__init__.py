@@ -67,6 +67,14 @@ PRESETS: tuple[EnvPreset, ...] = (
         description="Jaguar-4x4-sized vehicle on a 12.7 m heightfield at 80 % traversability; "
         "84x84 depth, 84x84 elevation map, orientation",
     ),
+    EnvPreset(
+        "roughnav/TerrainA3C-v0",
+        "roughnav.envs.terrain_a3c:TerrainA3CEnv",
+        600,
+        description="Zhang et al. A3C rough-terrain navigation: Jaguar on a new 10x10 m "
+        "heightfield each episode at 70-90 % traversability; 4 primitives, eq. 4, flips, "
+        "stuck and time-out as terminal states",
+    ),
 )
 
 

@@ -1,8 +1,6 @@
-"""The A3C rough-terrain paper's preset (Zhang et al.): the rough-terrain env with its four
-primitive actions, its reward (eq. 4) and its undesirable terminal states.
-
-Not registered yet: adding an id to :mod:`roughnav.envs` edits a module every trainer
-imports (a cache key of every committed agent), so the registration lands with the paper.
+"""The A3C rough-terrain paper's preset (Zhang et al.), registered as
+``roughnav/TerrainA3C-v0``: the rough-terrain env with its four primitive actions, its reward
+(eq. 4) and its undesirable terminal states, on the paper's 100 m² training terrains.
 """
 
 from __future__ import annotations
@@ -14,9 +12,10 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from roughnav.envs.actions import DiscreteTable
-from roughnav.envs.base import GoalTask
+from roughnav.envs.base import GoalTask, PhysicsSpec
 from roughnav.envs.rough import RoughTerrainNavEnv
 from roughnav.sim.robots import RobotState
+from roughnav.sim.terrain import TerrainSpec
 
 FORWARD_SPEED = 0.6
 """m/s of the forward and backward primitives (unstated; ours: half the Jaguar's 1.2 m/s)."""
@@ -62,18 +61,69 @@ class ClosestApproachReward:
 
 
 class TerrainA3CEnv(RoughTerrainNavEnv):
-    """``RoughTerrainNavEnv`` as Zhang et al. set it up (see the module's docstring).
+    """``RoughTerrainNavEnv`` as Zhang et al. set it up: four primitives, eq. 4, and an
+    episode that ends in an undesirable terminal state.
 
-    Differences from the generic env: ``Discrete(4)`` actions (:func:`primitives`); the reward
-    of eq. 4 (:class:`ClosestApproachReward`, ``mu`` 0.05) instead of the progress reward; the
-    goal radius ``d_g`` 0.5 m; an episode ends with -0.5 on flipping over, on being stuck, or
-    after ``max_steps`` (``n_m`` = 600) steps, a terminal state like the others (the paper
-    counts the time-out among them), reported as ``timeout`` in ``info``. With
-    ``traversability_range`` (low, high) every new terrain draws its traversable fraction
-    uniformly from it (the paper trains over 70-90 %); ``info["traversability"]`` says which.
-    Terrains have no obstacles, so the paper's "repeated collision with the same obstacle"
-    cannot occur.
-    Other arguments are :class:`RoughTerrainNavEnv`'s.
+    ## Description
+    ``roughnav/TerrainA3C-v0``. A Jaguar-4x4-sized skid-steer (PyBullet contact: it climbs,
+    slides and flips) on a freshly generated 10 x 10 m (100 m², the paper's training size)
+    heightfield at 0.1 m resolution, its traversable fraction drawn for every new terrain from
+    ``traversability_range`` (70-90 %, as the paper's training terrains), a cell traversable
+    below 25 degrees of slope and 0.15 m of step. Physics at 240 Hz, 48 substeps: one action
+    per 0.2 s (the control period is unstated; ours). Terrains have no obstacles, so the
+    paper's "repeated collision with the same obstacle" cannot occur.
+
+    ## Action Space
+    ``Discrete(4)`` (:func:`primitives`, Sec. III-B), each held for one control period:
+
+    | Index | Action | Unit | Range |
+    |---|---|---|---|
+    | 0 | forward, v = ``forward_speed`` (0.6) | m/s | {0} |
+    | 1 | backward, v = -``forward_speed`` | m/s | {1} |
+    | 2 | turn left in place, omega = ``turn_rate`` (0.8) | rad/s | {2} |
+    | 3 | turn right in place, omega = -``turn_rate`` | rad/s | {3} |
+
+    ## Observation Space
+    ``Dict`` of float32 arrays, as ``roughnav/RoughTerrainNav-v0``: the front depth camera
+    (84 x 84, 60 degrees wide, z-depth over far = 8 m), the robot-centred elevation map (84 x
+    84 cells over 4 m, heights relative to the ground under the robot; the paper builds it
+    with OctoMap and grid_map, we read it from the height array), and the orientation whose
+    third angle is the heading relative to the goal (Sec. III-B). The paper's network reads
+    the first three; ``goal`` is there for other learners.
+
+    | Key | Observation | Unit | Range |
+    |---|---|---|---|
+    | ``depth`` | ``(1, H, W)`` depth image / far | m / 8 m | [0.0125, 1] |
+    | ``elevation`` | ``(1, cells, cells)`` heights / elevation_scale, clipped | m / 1 m | [-1, 1] |
+    | ``orientation`` | ``(3,)`` roll, pitch, goal bearing (left +) / pi | rad / pi | [-1, 1] |
+    | ``goal`` | ``(1,)`` goal distance / the terrain's diagonal, clipped | m / 14.1 m | [0, 1] |
+
+    ## Rewards
+    Eq. 4 (:class:`ClosestApproachReward`; terms in ``info`` as ``reward_<term>``):
+    ``approach`` mu (d_min - d_t) / dt, mu = 0.05, when the robot is closer to the goal than
+    it has ever been; ``goal`` 0.5 + r_v on reaching it, r_v the start-to-goal distance over
+    the time taken (m/s); ``failure`` -0.5 on an undesirable terminal state; 0 otherwise.
+
+    ## Starting State
+    A new terrain at every reset (``new_terrain_each_episode``); start and goal drawn among
+    traversable cells at least 1 m from the edge, 3 to 8 m apart; heading uniform; the
+    vehicle dropped at rest.
+
+    ## Episode End
+    Terminated on reaching the goal (within d_g = 0.5 m, ``is_success``) or on an
+    undesirable terminal state: flipping over (tilt beyond 75 degrees, ``flipped``), being
+    stuck (moved less than 0.05 m over the last 5 s, ``task.stuck_steps`` = 25 steps,
+    ``stuck``) or the time-out after ``max_steps`` n_m = 600 steps (``timeout``; the paper
+    counts it among the terminal states, so it terminates rather than truncates, and the
+    registration's ``max_episode_steps`` is the same 600). ``info`` also has ``distance`` (m)
+    and ``traversability`` (this terrain's).
+
+    ## Arguments
+    ``max_steps``, ``reward`` (a :class:`ClosestApproachReward`), ``forward_speed``,
+    ``turn_rate``, ``stuck_steps`` (used when ``task`` is not given),
+    ``traversability_range`` ((low, high), or None for a fixed ``traversability``), and
+    :class:`~roughnav.envs.rough.RoughTerrainNavEnv`'s (``terrain``, ``traversability``,
+    ``depth``, ``elevation_cells``, ``physics``, ``task``, ...).
     """
 
     def __init__(
@@ -83,8 +133,8 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
         reward: ClosestApproachReward = ClosestApproachReward(),
         forward_speed: float = FORWARD_SPEED,
         turn_rate: float = TURN_RATE,
-        stuck_steps: int = 50,
-        traversability_range: tuple[float, float] | None = None,
+        stuck_steps: int = 25,
+        traversability_range: tuple[float, float] | None = (0.7, 0.9),
         **kwargs: Any,
     ) -> None:
         kwargs.setdefault(
@@ -94,6 +144,8 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
                 stuck_steps=stuck_steps,
             ),
         )  # fmt: skip
+        kwargs.setdefault("terrain", TerrainSpec(size_x=10.0, size_y=10.0, resolution=0.1))
+        kwargs.setdefault("physics", PhysicsSpec(physics_hz=240.0, substeps=48))
         super().__init__(action_map=primitives(forward_speed, turn_rate), **kwargs)
         EzPickle.__init__(
             self,

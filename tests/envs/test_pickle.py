@@ -43,6 +43,13 @@ NON_DEFAULT = {
         "depth": functools.partial(DepthCamera, width=32, height=24, far=6.0, pitch=0.2),
         "new_terrain_each_episode": False,
     },
+    "roughnav/TerrainA3C-v0": {
+        "traversability_range": (0.75, 0.85),
+        "elevation_cells": 24,
+        "depth": functools.partial(DepthCamera, width=24, height=24, far=6.0),
+        "max_steps": 50,
+        "forward_speed": 0.4,
+    },
 }
 
 

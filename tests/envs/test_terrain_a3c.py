@@ -36,6 +36,7 @@ def test_the_primitives_are_forward_backward_left_right():
 
 def small_env(**kwargs):
     spec = TerrainSpec(size_x=6.4, size_y=6.4, resolution=0.1)
+    kwargs.setdefault("traversability_range", None)  # a fixed 90 %
     return TerrainA3CEnv(terrain=spec, traversability=0.9, **kwargs)
 
 
@@ -66,10 +67,25 @@ def test_the_approach_term_pays_only_new_closest_distances():
         if terminated:
             break
         if info["distance"] < closest:
-            assert reward == pytest.approx(0.05 * (closest - info["distance"]) / 0.05)
+            dt = env.world.control_dt
+            assert reward == pytest.approx(0.05 * (closest - info["distance"]) / dt)
             paid.append(reward)
             closest = info["distance"]
         else:
             assert reward == 0.0
     assert paid, "a random walk of 60 steps never got closer than its start"
+    env.close()
+
+
+def test_the_registered_preset_is_the_papers_setup():
+    env = gym.make("roughnav/TerrainA3C-v0")
+    inner = env.unwrapped
+    assert env.spec.max_episode_steps == inner.max_steps == 600  # n_m
+    assert (inner.terrain_spec.size_x, inner.terrain_spec.size_y) == (10.0, 10.0)  # 100 m²
+    assert inner.traversability_range == (0.7, 0.9)
+    assert inner.world.control_dt == pytest.approx(0.2)
+    assert inner.task.stuck_steps * inner.world.control_dt == pytest.approx(5.0)
+    assert inner.task.goal_radius == 0.5 and env.action_space == gym.spaces.Discrete(4)
+    env.reset(seed=1)
+    assert 0.7 <= inner.traversability <= 0.9
     env.close()
