@@ -101,9 +101,17 @@ config.table()
 #    from 70–90 %, rather than a fixed pool of 2,000; test terrains come from seeds no
 #    training episode uses. Start and goal are 3–8 m apart on traversable cells at least 1 m
 #    from the edge, at both sizes (the paper does not give the distances).
-# 4. **Terminal states.** Stuck means moving less than 5 cm in 5 s; flipped means tilting
-#    past 75°; a time-out (600 steps) is terminal and costs −0.5 like the others, as eq. 4
-#    says. Terrains have no obstacles, so "repeated collision" cannot happen.
+# 4. **Terminal states.** Stuck means the wheels turn and the robot does not move: over the
+#    last 5 s the commands asked for at least 1 m of travel and the base's path was under a
+#    tenth of it (`stuck_rule="slip"`; the paper gives no rule). Flipped means tilting past
+#    75°. Our terrains end at the heightfield's edge, where the paper's environments are
+#    bounded: leaving the terrain is an undesirable terminal state too (`off_terrain`).
+#    A time-out (600 steps) is terminal and costs −0.5 like the others, as eq. 4 says.
+#    Terrains have no obstacles, so "repeated collision" cannot happen. (Sessions 10–11 ended
+#    an episode as stuck when the base moved less than 5 cm in 5 s, whatever it was asked to
+#    do; on validation terrains that ended 10 of 12 random episodes that were only turning
+#    or dithering, and every flip of a random or a straight-ahead policy was a fall off the
+#    terrain's edge.)
 # 5. **Budget.** `quick` trains 2 workers (this machine has 2 cores) on 32 px depth images
 #    and 48-cell maps (the smallest the elevation branch's kernels accept) with a 128-unit
 #    LSTM, for a small fraction of the paper's ~22,000 episodes, at 60 Hz physics;

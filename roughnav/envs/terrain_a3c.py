@@ -5,6 +5,8 @@
 
 from __future__ import annotations
 
+import math
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,6 +23,21 @@ FORWARD_SPEED = 0.6
 """m/s of the forward and backward primitives (unstated; ours: half the Jaguar's 1.2 m/s)."""
 TURN_RATE = 0.8
 """rad/s of the turning primitives (unstated; ours)."""
+
+
+STUCK_RULES = ("slip", "displacement")
+"""How "stuck" is told (the paper: "being stuck, e.g. on a too-steep hill", no rule given).
+``slip``: over the last ``stuck_steps`` steps the commands asked for at least
+:data:`SLIP_MIN_COMMANDED` m of travel and the base travelled (its path, summed step by step)
+less than :data:`SLIP_FRACTION` of it: the wheels turn and the robot does not move.
+``displacement``: the base ended less than ``task.stuck_distance`` (5 cm) from where it was
+``stuck_steps`` steps before, whatever it was asked to do; a policy that turns in place or
+dithers back and forth is "stuck" by it (sessions 10-11 used it: 10 of 12 random episodes on
+validation terrains ended stuck by it, each step moving the base 4-7 cm)."""
+SLIP_MIN_COMMANDED = 1.0
+"""m of commanded travel (|v| dt summed over the window) below which ``slip`` never fires."""
+SLIP_FRACTION = 0.1
+"""``slip`` fires when the base's path over the window is below this share of the commanded."""
 
 
 def primitives(v: float = FORWARD_SPEED, omega: float = TURN_RATE) -> DiscreteTable:
@@ -112,15 +129,19 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
     ## Episode End
     Terminated on reaching the goal (within d_g = 0.5 m, ``is_success``) or on an
     undesirable terminal state: flipping over (tilt beyond 75 degrees, ``flipped``), being
-    stuck (moved less than 0.05 m over the last 5 s, ``task.stuck_steps`` = 25 steps,
-    ``stuck``) or the time-out after ``max_steps`` n_m = 600 steps (``timeout``; the paper
+    stuck (``stuck``: by the default ``stuck_rule`` "slip", over the last 5 s,
+    ``task.stuck_steps`` = 25 steps, the commands asked for at least 1 m of travel and the
+    base's path was under a tenth of it; see :data:`STUCK_RULES`), leaving the terrain
+    (``off_terrain``: the base outside the heightfield's extent; the paper's environments
+    are bounded, ours end at the heightfield's edge, and a vehicle driving over it falls and
+    flips) or the time-out after ``max_steps`` n_m = 600 steps (``timeout``; the paper
     counts it among the terminal states, so it terminates rather than truncates, and the
     registration's ``max_episode_steps`` is the same 600). ``info`` also has ``distance`` (m)
     and ``traversability`` (this terrain's).
 
     ## Arguments
     ``max_steps``, ``reward`` (a :class:`ClosestApproachReward`), ``forward_speed``,
-    ``turn_rate``, ``stuck_steps`` (used when ``task`` is not given),
+    ``turn_rate``, ``stuck_steps`` (used when ``task`` is not given), ``stuck_rule``,
     ``traversability_range`` ((low, high), or None for a fixed ``traversability``), and
     :class:`~roughnav.envs.rough.RoughTerrainNavEnv`'s (``terrain``, ``traversability``,
     ``depth``, ``elevation_cells``, ``physics``, ``task``, ...).
@@ -134,9 +155,14 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
         forward_speed: float = FORWARD_SPEED,
         turn_rate: float = TURN_RATE,
         stuck_steps: int = 25,
+        stuck_rule: str = "slip",
         traversability_range: tuple[float, float] | None = (0.7, 0.9),
         **kwargs: Any,
     ) -> None:
+        if stuck_rule not in STUCK_RULES:
+            raise ValueError(
+                f"stuck_rule: unknown {stuck_rule!r}; allowed: {', '.join(STUCK_RULES)}"
+            )
         kwargs.setdefault(
             "task",
             GoalTask(
@@ -154,9 +180,14 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
             forward_speed=forward_speed,
             turn_rate=turn_rate,
             stuck_steps=stuck_steps,
+            stuck_rule=stuck_rule,
             traversability_range=traversability_range,
             **kwargs,
         )
+        self.stuck_rule = stuck_rule
+        self._slip: deque[tuple[float, float]] = deque()
+        self._last_xy = (0.0, 0.0)
+        self._commanded = 0.0
         if traversability_range is not None:
             lo, hi = traversability_range
             if not 0.0 < lo <= hi < 1.0:
@@ -180,16 +211,40 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
     ) -> tuple[Any, dict[str, Any]]:
         obs, info = super().reset(seed=seed, options=options)
         self._steps, self._closest, self._start_distance = 0, self._distance, self._distance
+        state = self.robot.state()
+        self._slip.clear()
+        self._last_xy = (state.x, state.y)
         return obs, info
+
+    def _is_stuck(self, state: RobotState) -> bool:
+        if self.stuck_rule == "displacement":
+            return super()._is_stuck(state)
+        n = self.task.stuck_steps
+        travelled = math.hypot(state.x - self._last_xy[0], state.y - self._last_xy[1])
+        self._last_xy = (state.x, state.y)
+        if n <= 0:
+            return False
+        self._slip.append((travelled, self._commanded))
+        if len(self._slip) > n:
+            self._slip.popleft()
+        if len(self._slip) < n:
+            return False
+        path = sum(t for t, _ in self._slip)
+        commanded = sum(c for _, c in self._slip)
+        return commanded >= SLIP_MIN_COMMANDED and path < SLIP_FRACTION * commanded
 
     def _outcome(
         self, state: RobotState, action: Any, command: np.ndarray
     ) -> tuple[dict[str, float], bool, dict[str, Any]]:
+        self._commanded = abs(float(command[0])) * self.world.control_dt  # read by _is_stuck
         _, terminated, info = super()._outcome(state, action, command)
         self._steps += 1
         reached = info["is_success"]
+        x_min, x_max, y_min, y_max = self.heightfield.extent  # type: ignore[union-attr]
+        off = not (x_min < state.x < x_max and y_min < state.y < y_max) and not reached
+        terminated = terminated or off
         timeout = self._steps >= self.max_steps and not terminated
-        failed = (info["flipped"] or info["stuck"] or timeout) and not reached
+        failed = (info["flipped"] or info["stuck"] or off or timeout) and not reached
         dt = self.world.control_dt
         terms = self.reward_fn.terms(
             distance=info["distance"],
@@ -201,6 +256,7 @@ class TerrainA3CEnv(RoughTerrainNavEnv):
             elapsed=self._steps * dt,
         )
         self._closest = min(self._closest, info["distance"])
+        info["off_terrain"] = bool(off)
         info["timeout"] = bool(timeout)
         info["traversability"] = self.traversability
         return terms, bool(terminated or timeout), info

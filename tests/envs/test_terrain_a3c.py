@@ -89,3 +89,71 @@ def test_the_registered_preset_is_the_papers_setup():
     env.reset(seed=1)
     assert 0.7 <= inner.traversability <= 0.9
     env.close()
+
+
+def _state(x, y=0.0):
+    from roughnav.sim.robots import RobotState
+
+    return RobotState(x, y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+
+
+def _stuck_after(env, moves, commanded):
+    """Feed the stuck rule a path (x after each step) and the commanded travel per step (m);
+    the step at which it says stuck, or None."""
+    env._last_xy, env._recent = (0.0, 0.0), [(0.0, 0.0)]
+    env._slip.clear()
+    for i, (x, c) in enumerate(zip(moves, commanded, strict=True)):
+        env._commanded = c
+        if env._is_stuck(_state(x)):
+            return i + 1
+    return None
+
+
+def test_slip_says_stuck_when_the_wheels_turn_and_the_robot_does_not_move():
+    env = small_env()  # stuck_steps 25: 5 s at 0.2 s a step
+    assert env.stuck_rule == "slip" and env.task.stuck_steps == 25
+    env.reset(seed=0)
+    n = 25
+    # asked for 0.12 m a step (3 m in all), moved 5 mm a step: stuck once the window is full
+    assert _stuck_after(env, [0.005 * (i + 1) for i in range(40)], [0.12] * 40) == n
+    # turning in place: nothing asked of the wheels' travel, nothing travelled: never stuck
+    assert _stuck_after(env, [0.0] * 40, [0.0] * 40) is None
+    # dithering forward and back 7 cm a step: it travels, so it is not stuck ...
+    dither = [0.07 * (i % 2) for i in range(40)]
+    assert _stuck_after(env, dither, [0.12] * 40) is None
+    # ... though it ends where it started, which the displacement rule calls stuck
+    old = small_env(stuck_rule="displacement")
+    old.reset(seed=0)
+    assert _stuck_after(old, dither, [0.12] * 40) is not None
+    assert _stuck_after(old, [0.0] * 40, [0.0] * 40) == n  # turning in place, too
+    # under 1 m asked for in the window (7 drive steps of 0.12 m): never stuck by slip
+    few = [0.12 if i % 4 == 0 else 0.0 for i in range(40)]
+    assert _stuck_after(env, [0.0] * 40, few) is None
+    env.close()
+    old.close()
+    with pytest.raises(ValueError, match="stuck_rule"):
+        small_env(stuck_rule="never")
+
+
+def test_leaving_the_terrain_is_a_terminal_state_worth_minus_a_half():
+    env = small_env(stuck_steps=0)
+    env.reset(seed=5)
+    x_max = env.heightfield.extent[1]
+    terms, terminated, info = env._outcome(_state(x_max + 0.1), 0, np.array([0.6, 0.0]))
+    assert terminated and info["off_terrain"] and terms["failure"] == -0.5
+    assert not info["timeout"]
+    env.reset(seed=5)
+    terms, terminated, info = env._outcome(_state(x_max - 1.0), 0, np.array([0.6, 0.0]))
+    assert not info["off_terrain"]
+    env.close()
+
+
+def test_driving_straight_off_the_edge_ends_off_the_terrain_not_flipped():
+    env = small_env(stuck_steps=0)
+    env.reset(seed=2)
+    for _ in range(200):  # 0.12 m a step: the 6.4 m terrain's edge is at most ~9 m away
+        _, reward, terminated, _, info = env.step(0)
+        if terminated:
+            break
+    assert terminated and info["off_terrain"] and not info["flipped"] and reward == -0.5
+    env.close()

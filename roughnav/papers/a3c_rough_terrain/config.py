@@ -25,8 +25,10 @@ CONTROL_PERIOD = 0.2
 """Seconds one primitive action is held (unstated in the paper; ours, the same at every
 profile: it is part of the task)."""
 STUCK_SECONDS = 5.0
-"""Stuck: the base moved less than 5 cm over this long (unstated; ours: long enough for a
-half turn in place at 0.8 rad/s, 3.9 s)."""
+"""Stuck is judged over this long (unstated; ours: long enough for a half turn in place at
+0.8 rad/s, 3.9 s)."""
+STUCK_RULES = ("slip", "displacement")
+"""The env's ways of telling "stuck" (:data:`roughnav.envs.terrain_a3c.STUCK_RULES`)."""
 MAX_STEPS = 600
 """n_m, the steps after which an episode ends as a time-out (Sec. III-C)."""
 TEST_SEED = 900_000
@@ -124,6 +126,16 @@ class A3cRoughTerrainConfig(PaperConfig):
         below=1,
         min_items=2,
     )
+    stuck_rule: str = param(
+        "slip",
+        "how the env tells stuck: 'slip' (over 5 s the commands asked for >= 1 m and the base "
+        "travelled under a tenth of it) or 'displacement' (the base ended < 5 cm from where "
+        "it was 5 s before)",
+        "unstated ('stuck, e.g. on a too-steep hill'); ours: slip; sessions 10-11 used "
+        "displacement, which ended 10 of 12 random validation episodes that were turning or "
+        "dithering, not stuck",
+        choices=STUCK_RULES,
+    )
     physics_hz: float = param(
         240.0,
         "PyBullet physics steps per second (the control period stays 0.2 s)",
@@ -189,6 +201,7 @@ class A3cRoughTerrainParams(TrainParams):
     rms_eps: float
     max_grad_norm: float
     train_traversability: tuple[float, float]
+    stuck_rule: str
     physics_hz: float
 
 

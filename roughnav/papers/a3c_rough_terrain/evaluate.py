@@ -37,7 +37,7 @@ from roughnav.papers.a3c_rough_terrain.config import (
 from roughnav.papers.a3c_rough_terrain.train import POLICY_FILE, VARIANT, make_env, outcome
 
 FORWARD, BACKWARD, LEFT, RIGHT = range(4)
-OUTCOMES = ("success", "stuck", "flip", "timeout")
+OUTCOMES = ("success", "stuck", "flip", "off_terrain", "timeout")
 CONDITIONS = tuple(condition_name(s, t) for s in TEST_SIZES_M2 for t in TEST_TRAVERSABILITIES)
 """Table I's cells, ``100_90`` ... ``400_80``: what ``roughnav evaluate --env`` accepts."""
 
@@ -108,6 +108,7 @@ def run_episodes(
     depth_size: int,
     elevation_cells: int,
     physics_hz: float,
+    stuck_rule: str = "slip",
     first: int = 0,
     record: bool = False,
 ) -> pd.DataFrame:
@@ -125,6 +126,7 @@ def run_episodes(
         depth_size=depth_size,
         elevation_cells=elevation_cells,
         physics_hz=physics_hz,
+        stuck_rule=stuck_rule,
     )
     rows, recorded = [], []
     try:
@@ -198,7 +200,7 @@ RUN_KEYS = ("policy", "seed", "size_m2", "traversability", "condition")
 
 def _evaluate_task(task: tuple[Any, ...]) -> pd.DataFrame:
     torch.set_num_threads(1)  # the action time is measured on one thread (the claim's rule)
-    kind, seed, path, size_m2, trav, n, first, depth, cells, hz = task
+    kind, seed, path, size_m2, trav, n, first, depth, cells, hz, rule = task
     table = run_episodes(
         load_policy(kind, path),
         size_m2,
@@ -207,6 +209,7 @@ def _evaluate_task(task: tuple[Any, ...]) -> pd.DataFrame:
         depth_size=depth,
         elevation_cells=cells,
         physics_hz=hz,
+        stuck_rule=rule,
         first=first,
     )
     keys = {
@@ -242,6 +245,7 @@ def evaluate_episodes(
             config.depth_size,
             config.elevation_cells,
             config.physics_hz,
+            config.stuck_rule,
         )
         for kind, seed, path in runs
         for size in TEST_SIZES_M2
@@ -269,6 +273,7 @@ def record_episode(
         depth_size=config.depth_size,
         elevation_cells=config.elevation_cells,
         physics_hz=config.physics_hz,
+        stuck_rule=config.stuck_rule,
         first=episode,
         record=True,
     )
@@ -310,6 +315,7 @@ def evaluate_cli(
             depth_size=trained.depth_size,
             elevation_cells=trained.elevation_cells,
             physics_hz=trained.physics_hz,
+            stuck_rule=trained.stuck_rule,
             first=seed,
         )
         counts = table["outcome"].value_counts()

@@ -19,6 +19,7 @@ OUTCOME_COLOURS = {
     "success": "tab:green",
     "stuck": "tab:orange",
     "flip": "tab:red",
+    "off_terrain": "tab:purple",
     "timeout": "0.6",
 }
 

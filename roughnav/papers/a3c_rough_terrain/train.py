@@ -78,6 +78,7 @@ def run_params(config: A3cRoughTerrainConfig) -> A3cRoughTerrainParams:
         rms_eps=config.rms_eps,
         max_grad_norm=config.max_grad_norm,
         train_traversability=(low, high),
+        stuck_rule=config.stuck_rule,
         physics_hz=config.physics_hz,
     )
 
@@ -89,6 +90,7 @@ def make_env(
     depth_size: int = 84,
     elevation_cells: int = 84,
     physics_hz: float = 240.0,
+    stuck_rule: str = "slip",
 ) -> TerrainA3CEnv:
     """The paper's env on a ``size_m`` square terrain, a new one every episode, its
     traversable fraction ``traversability`` (or drawn from a (low, high) range); the
@@ -114,6 +116,7 @@ def make_env(
             stuck_steps=round(STUCK_SECONDS / CONTROL_PERIOD),
         ),
         max_steps=MAX_STEPS,
+        stuck_rule=stuck_rule,
     )
 
 
@@ -132,6 +135,7 @@ def _training_env(p: A3cRoughTerrainParams, rank: int) -> TerrainA3CEnv:
         depth_size=p.depth_size,
         elevation_cells=p.elevation_cells,
         physics_hz=p.physics_hz,
+        stuck_rule=p.stuck_rule,
     )
 
 
@@ -166,9 +170,12 @@ EPISODE_COLUMNS = (
 
 
 def outcome(row: dict[str, Any]) -> str:
-    """``success``, ``flip``, ``stuck`` or ``timeout``: how an episode ended (its info)."""
+    """``success``, ``off_terrain``, ``flip``, ``stuck`` or ``timeout``: how an episode
+    ended (its info)."""
     if row.get("is_success"):
         return "success"
+    if row.get("off_terrain"):
+        return "off_terrain"
     if row.get("flipped"):
         return "flip"
     if row.get("stuck"):
