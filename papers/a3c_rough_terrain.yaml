@@ -130,7 +130,7 @@ claims:
       metric: stuck_share_of_failures
       measure: >-
         per seed, the share of its failed test episodes (all six cells) that end stuck rather
-        than flipped, off the terrain or timed out, averaged over seeds; judged only for an agent that reaches
+        than flipped or timed out, averaged over seeds; judged only for an agent that reaches
         at least half its goals on 100 m², 90 % (an untrained policy fails in its own ways)
       comparison: at_least
       value: 0.5

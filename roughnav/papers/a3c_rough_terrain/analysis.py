@@ -69,7 +69,11 @@ def training_curves(episodes: pd.DataFrame, window: int, points: int = 60) -> pd
     """Per seed, the return, the steps and the success of its training episodes (in the
     order they ended, all workers together) averaged over the last ``window`` episodes, read
     at ``points`` episode counts common to every seed (up to the fewest episodes a seed has);
-    columns ``seed``, ``episode``, ``return``, ``steps``, ``success``."""
+    columns ``seed``, ``episode``, ``return``, ``steps``, ``success``; no rows when no
+    training episode ended (a run shorter than its first episode)."""
+    columns = ["seed", "episode", "return", "steps", "success"]
+    if episodes.empty:
+        return pd.DataFrame(columns=columns)
     ordered = episodes.sort_values("timestep")
     fewest = int(ordered.groupby("seed").size().min())
     at = np.unique(np.linspace(min(window, fewest) - 1, fewest - 1, points).astype(int))
@@ -84,7 +88,7 @@ def training_curves(episodes: pd.DataFrame, window: int, points: int = 60) -> pd
             }
         )
         frames.append(roll.iloc[at].assign(seed=seed, episode=at + 1))
-    return pd.concat(frames, ignore_index=True)[["seed", "episode", "return", "steps", "success"]]
+    return pd.concat(frames, ignore_index=True)[columns]
 
 
 def training_summary(

@@ -41,7 +41,10 @@ def plot_training_curves(curves: pd.DataFrame, window: int) -> plt.Figure:
         (axes[1], "steps", "steps per episode", "Fig. 6 analogue: steps per episode"),
         (axes[2], "success", "goals reached (share of episodes)", "training success rate"),
     ):
-        mean_band(ax, curves, "episode", column, label="A3C")
+        if curves.empty:
+            ax.text(0.5, 0.5, "no training episode ended", ha="center", transform=ax.transAxes)
+        else:
+            mean_band(ax, curves, "episode", column, label="A3C")
         ax.set(
             xlabel="training episode (all workers)",
             ylabel=f"{label}, last {window} episodes",
