@@ -50,8 +50,8 @@ from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.envs import object_search as search
 from roughnav.evaluation import interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
-from roughnav.papers.dqn_object_search import analysis, evaluate, figures, train
-from roughnav.papers.dqn_object_search.config import AGENTS
+from roughnav.papers.dqn_object_search import analysis, evaluate, figures, oracle, train
+from roughnav.papers.dqn_object_search.config import AGENTS, reading_of
 from roughnav.paths import RESULTS_DIR
 from roughnav.plotting import save_figure, use_style
 from roughnav.replay import flat_episode
@@ -142,17 +142,75 @@ pd.DataFrame(
 #    plain MLPs: `dqn` bootstraps from the target network's max, `ddqn` lets the online
 #    network choose (eq. 3, `roughnav.agents.dqn.DoubleDQN`).
 # 6. **Budget.** `paper` trains 150,000 steps per agent on 5 seeds. `quick` trains both agents
-#    on 2 seeds, at the step count its config table shows; ε anneals over the same first
+#    on the seeds and at the step count its config table shows; ε anneals over the same first
 #    10 % of training, so the schedule keeps its shape.
 # 7. **Seeds and test runs.** The paper trains one agent of each kind; we train several
 #    seeds and give each the paper's protocol (five test runs of 100 episodes). Every claim is
 #    judged in section 7 by the rule it carries in `papers/dqn_object_search.yaml`, on a 95 % CI
 #    that resamples the seeds and then the episodes within each seed (method and n beside it).
+# 8. **Episode rules.** The paper does not say from when its 100-step limit counts, where new
+#    cans appear, whether a can survives a reset, or how long a step lasts. We read the limit
+#    per can (an episode ends on a collision or when the current can is not reached within
+#    100 steps; we cut episodes at 1000 steps), cans anywhere free, drawn anew at each reset,
+#    0.36 s a step: the oracle ceilings below say why, and section 6 trains the other readings.
 #
 # The deviations of this profile's config from the paper's, which every verdict names:
 
 # %%
 print("\n".join(f"- {d}" for d in deviations) or "- none: this is the paper's budget")
+
+# %% [markdown]
+# ### Which reading of the episode rules can reach Table 3? Oracle ceilings
+#
+# The paper's counts are high: 150 and 158 cans per 100 test episodes, 171 in the best run.
+# Before any learning, we ask what a robot with the paper's actions (0.15 m/s, five yaw
+# rates) could reach at all under each reading of what Sec. 4 leaves open:
+#
+# * **the step limit**: 100 steps from the episode start (`episode`), or 100 steps to reach
+#   *the current* can, the count starting again after each can (`target`: Sec. 4 ends an
+#   episode when the robot "does not reach the target object location within 100 time-step
+#   limits", and after a can it "will continue from the last state");
+# * **where a new can appears**: anywhere free in the arena (`arena`, the paper's "random
+#   location"), within ±2 m of the origin (`box`, the ROBOTIS stage 4 extent), or within 2 m
+#   of the robot (`near`), always at least 1 m from it;
+# * **the control period**: 0.36 s (15 h for 150,000 steps) or 0.2 s (the laser's 5 Hz, at
+#   which the ROBOTIS code steps).
+#
+# Two scripted searchers drive a ghost robot (obstacles neither stop nor penalise it;
+# `roughnav.papers.dqn_object_search.oracle`): `perfect` knows where the can is from the first
+# step, so no agent can do better; `detector` knows only what our detector reports, turns on
+# the spot until it sees something and drives to four scan points in turn. The rule, fixed
+# before the oracle ran: **a reading is ruled out when the perfect searcher's 95 % CI lies
+# below the paper's best test run (171)**. Under `target` an episode of a robot that never
+# fails would not end; we cut it at 1000 steps, which makes such a count a lower bound.
+
+# %%
+oracle_specs = oracle.run_specs(config, out / AGENTS_DIR)
+run_all(oracle_specs)
+ceilings = oracle.load_ceilings(oracle_specs)
+save_table(ceilings, out, "oracle_ceilings")
+fig = figures.plot_ceilings(ceilings, analysis.PAPER_TABLE3)
+save_figure(fig, out, "oracle_ceilings")
+plt.show()
+adopted, literal = reading_of(config), search.SearchReading()
+display(
+    ceilings.pivot(index="reading", columns="searcher", values="goals_per_100")
+    .reindex(list(oracle.READINGS))[list(oracle.KNOWLEDGE)]
+    .assign(ruled_out=ceilings.groupby("reading")["ruled_out"].first())
+    .round(0)
+)
+Markdown(oracle.ceilings_sentence(ceilings, adopted, literal))
+
+# %% [markdown]
+# **The reading we adopt** (the config's `step_limit`, `target_spawn`, `keep_target`,
+# `control_dt`, `reward_constants`) is the one the paper's own sentence names: the 100 steps
+# are the time allowed to reach *the target*, and reaching it lets the robot go on. Under the
+# literal reading a learned searcher, which must find the can and avoid the obstacles, has to
+# beat the scripted detector searcher's count by the margin the sentence above gives to reach
+# the paper's. We adopt `target` with the paper's `arena` spawn, 0.36 s and the paper's
+# reward; the can is drawn anew at every reset (the paper says the robot restarts at the
+# origin and is silent on the can). The other readings are trained in the `readings` sweep
+# (section 6).
 
 # %% [markdown]
 # ## 2. Train DQN and Double DQN
@@ -229,12 +287,12 @@ Markdown(
 
 # %%
 first_ddqn = next(s for s in specs if s.variant == "ddqn")
-trace = evaluate.search_trace(first_ddqn.run_dir / MODEL_FILE, "ddqn", seed=77)
+trace = evaluate.search_trace(first_ddqn.run_dir / MODEL_FILE, "ddqn", seed=77, reading=adopted)
 save_table(trace, out, "fig10_search_trace")
-fig = figures.plot_search(trace, search.search_layout(), search.CONTROL_DT, agent="ddqn")
+fig = figures.plot_search(trace, search.search_layout(), config.control_dt, agent="ddqn")
 save_figure(fig, out, "fig10_search")
 plt.show()
-Markdown(figures.search_caption(trace, search.CONTROL_DT, agent="ddqn"))
+Markdown(figures.search_caption(trace, config.control_dt, agent="ddqn"))
 
 # %% [markdown]
 # The same search as a 3-D replay (meshcat, one static HTML file beside the figures): the
@@ -248,7 +306,7 @@ can = trace[["target_x", "target_y"]].iloc[0].to_numpy()
 replay = flat_episode(
     search.search_layout(),
     poses,
-    search.CONTROL_DT,
+    config.control_dt,
     [can],
     size=(0.21, 0.21, 0.192),
     goal_radius=search.GOAL_RADIUS,
@@ -257,7 +315,7 @@ page = replay.save(
     out,
     "replay_search",
     title="dqn_object_search: one search",
-    caption=f"DDQN seed {first_ddqn.seed}: {len(trace) - 1} steps of {search.CONTROL_DT:g} s "
+    caption=f"DDQN seed {first_ddqn.seed}: {len(trace) - 1} steps of {config.control_dt:g} s "
     f"from exploring to {trace['event'].iloc[-1]}. Drag to orbit; the robot replays its poses.",
 )
 Markdown(
@@ -285,7 +343,7 @@ display(agreement.round({"value": 4}))
 Markdown(figures.agreement_caption(agreement))
 
 # %% [markdown]
-# ## 6. Figs. 14/17 analogues: the discount-factor sweep
+# ## 6. Sweeps: the discount factor (Figs. 14/17) and the readings
 #
 # The sweep is a separate job — every point is this notebook run at one γ and one seed —
 # defined in `notebooks/dqn_object_search.sweeps.yaml` and run with
@@ -309,6 +367,26 @@ if merged is not None:
     display(gamma_seeds.round({"late_reward": 1, "test_goals": 1}))  # γ itself unrounded
     display(Markdown(analysis.gamma_sentence(gamma_seeds)))
 measured.update(analysis.gamma_measurements(merged))
+
+# %% [markdown]
+# ### The learner under the other readings (sweeps `readings`, `readings_spawn`, `readings_reward`)
+#
+# Each sweep changes one field of the reading and keeps the others at the adopted one
+# (`roughnav sweep dqn_object_search --name readings`, and likewise `readings_spawn` and
+# `readings_reward`). The oracle above says what each reading allows; these say what the
+# agents learn under it. They were not used to choose the reading.
+
+# %%
+for sweep_name, field in analysis.READING_SWEEPS.items():
+    reading_merged = sweep_merge.load_merged("dqn_object_search", profile, sweep_name, hint=True)
+    if reading_merged is None:
+        continue
+    reading_table = analysis.sweep_table(reading_merged, field)
+    save_table(reading_table, out, f"{sweep_name}_sweep")
+    display(
+        reading_table.round({c: 1 for c in reading_table.columns if "goals" in c or "return" in c})
+    )
+    display(Markdown(analysis.reading_sweep_sentence(reading_table, field, getattr(config, field))))
 
 # %% [markdown]
 # ## 7. The paper against ours

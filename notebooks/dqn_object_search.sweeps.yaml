@@ -14,3 +14,23 @@ sweeps:
       gamma: [0.9, 0.95, 0.99]
     jobs: 1
     cpus_per_point: 2
+  # The readings of the episode rules (issue #18), one field at a time, the others at the
+  # adopted reading (100 steps per can, cans anywhere, 0.36 s, the paper's reward):
+  readings:
+    profile: quick
+    grid:
+      step_limit: [episode, target]                # Sec. 4 read per episode (literal) or per can
+    jobs: 1
+    cpus_per_point: 2
+  readings_spawn:
+    profile: quick
+    grid:
+      target_spawn: [arena, box, near]             # "random location"; ROBOTIS +-2 m; within 2 m
+    jobs: 1
+    cpus_per_point: 2
+  readings_reward:
+    profile: quick
+    grid:
+      reward_constants: [paper, robotis1, robotis4]  # +-100; ROBOTIS stage 1; stage 4
+    jobs: 1
+    cpus_per_point: 2

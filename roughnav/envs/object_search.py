@@ -57,6 +57,90 @@ MOVING_RGBA = (0.2, 0.35, 0.8, 1.0)
 CAMERA_MOUNT = (0.07, 0.0, 0.2)
 """RGB-D camera position (x, y, height) on the robot (m); a TurtleBot3 Waffle's RealSense."""
 
+STEP_LIMITS = ("episode", "target")
+"""Where the 100-step limit counts from (:class:`SearchReading`)."""
+SPAWNS = ("arena", "box", "near")
+"""Where a new can is drawn (:class:`SearchReading`)."""
+REWARDS = ("paper", "robotis1", "robotis4")
+"""The reward constants (:data:`REWARD_CONSTANTS`)."""
+SPAWN_BOX = 2.0
+"""Half-side (m) of the ``box`` spawn square around the origin: ROBOTIS stage 4 draws its
+goals from 13 fixed spots within +-2 m of the origin (stages 1-3 from a grid within +-1.2 m of
+a 4 x 4 m world); our arena is 6 x 6 m like stage 4's."""
+NEAR_DISTANCE = 2.0
+"""Largest robot-to-can distance (m) of the ``near`` spawn (our choice, for the reading in
+which targets are drawn a bounded distance from the robot)."""
+TARGET_CAP = 1000
+"""Steps after which an episode is cut under the ``target`` step limit, where a robot that
+keeps reaching cans would never stop (ours; the paper states no such cap)."""
+NEAR_OBSTACLE_RANGE = 0.5
+"""ROBOTIS stage 4 pays its near-obstacle term while the nearest laser range is under 0.5 m."""
+
+
+@dataclass(frozen=True)
+class RewardConstants:
+    """The constant terms of a search reward: collision, arrival, and a near-obstacle term
+    paid every step the nearest obstacle is within :data:`NEAR_OBSTACLE_RANGE`."""
+
+    collision: float
+    goal: float
+    near_obstacle: float = 0.0
+
+
+REWARD_CONSTANTS = {
+    "paper": RewardConstants(-100.0, 100.0),
+    "robotis1": RewardConstants(-200.0, 200.0),
+    "robotis4": RewardConstants(-500.0, 1000.0, -5.0),
+}
+"""``paper``: Sec. 3.4 (3), +-100; ``robotis1`` / ``robotis4``: the ROBOTIS TurtleBot3 DQN
+stage 1 and stage 4 environments (collision -200 / goal +200; -500 / +1000 and -5 near an
+obstacle). The paper's +500 detection reward and its heading term are kept in all three."""
+
+
+@dataclass(frozen=True)
+class SearchReading:
+    """One reading of what Lee & Yusuf leave open about an episode (issue #18).
+
+    The defaults are the registered env's reading (the paper's sentences read literally as
+    "100 steps from the episode start" and "a random location").
+
+    Attributes:
+        step_limit: ``"episode"``: the 100-step limit counts from the episode start (Sec. 4's
+            "within 100 time-step limits" read per episode; ROBOTIS counts its 500 steps so);
+            ``"target"``: it counts from the last can reached, so an episode ends only on a
+            collision or when a can is not reached within 100 steps (Sec. 4: after a target
+            the robot "continues from the last state"), cut after :data:`TARGET_CAP` steps.
+        spawn: ``"arena"``: a new can anywhere free in the 6 x 6 m arena, at least 1 m from
+            the robot (Sec. 4 "random location"); ``"box"``: the same within
+            :data:`SPAWN_BOX` of the origin (ROBOTIS); ``"near"``: the same within
+            :data:`NEAR_DISTANCE` of the robot.
+        keep_target: the can stays where it was across a reset, a new one only when reached
+            (ROBOTIS keeps its goal across the collision reset); else each episode draws one.
+        control_dt: seconds per step: 0.36 (the paper's 15 h for 150,000 steps) or 0.2 (the
+            5 Hz of the LDS-01 laser on which ROBOTIS steps).
+        reward: the constants of :data:`REWARD_CONSTANTS`.
+    """
+
+    step_limit: str = "episode"
+    spawn: str = "arena"
+    keep_target: bool = False
+    control_dt: float = 0.36
+    reward: str = "paper"
+
+    def __post_init__(self) -> None:
+        for name, allowed in (("step_limit", STEP_LIMITS), ("spawn", SPAWNS), ("reward", REWARDS)):
+            if getattr(self, name) not in allowed:
+                raise ValueError(
+                    f"{name}: unknown {getattr(self, name)!r}; allowed: {', '.join(allowed)}"
+                )
+        if not 0.0 < self.control_dt <= 1.0:
+            raise ValueError(f"control_dt: {self.control_dt} s is outside (0, 1]")
+
+    @property
+    def max_episode_steps(self) -> int:
+        """The time limit the env is made with: 100, or :data:`TARGET_CAP` under ``target``."""
+        return EPISODE_STEPS if self.step_limit == "episode" else TARGET_CAP
+
 
 def search_layout() -> Layout:
     """The 6 x 6 m arena: four static obstacles and two moving ones, the start (0, 0) free.
@@ -114,12 +198,21 @@ class SearchReward:
     -100 on a collision (which ends the episode; no other term that step); +100 on reaching
     the target; +500 on the first step with the target detected (confidence >= 0.70) and
     assumed as the goal — once per target, not again after a discarded goal; otherwise, while
-    a goal is assumed, R = R_d R_theta (eq. 13); 0 while searching.
+    a goal is assumed, R = R_d R_theta (eq. 13); 0 while searching. ``near_obstacle`` (0 in the
+    paper, -5 in ROBOTIS stage 4) is added on every step that is not a collision with the
+    nearest obstacle within :data:`NEAR_OBSTACLE_RANGE` (term ``near_obstacle``).
     """
 
     collision: float = -100.0
     goal: float = 100.0
     detection: float = 500.0
+    near_obstacle: float = 0.0
+
+    @classmethod
+    def of(cls, name: str) -> SearchReward:
+        """The reward with the constants ``name`` of :data:`REWARD_CONSTANTS`."""
+        c = REWARD_CONSTANTS[name]
+        return cls(collision=c.collision, goal=c.goal, near_obstacle=c.near_obstacle)
 
     def __call__(
         self,
@@ -132,8 +225,10 @@ class SearchReward:
         heading_error: float,
         distance: float,
         start_distance: float,
+        near: bool = False,
     ) -> dict[str, float]:
-        terms = {"collision": 0.0, "goal": 0.0, "detection": 0.0, "heading": 0.0}
+        terms = {"collision": 0.0, "goal": 0.0, "detection": 0.0, "heading": 0.0,
+                 "near_obstacle": 0.0}  # fmt: skip
         if collided:
             terms["collision"] = self.collision
             return terms
@@ -145,6 +240,8 @@ class SearchReward:
             terms["heading"] = distance_factor(distance, start_distance) * heading_reward(
                 action, heading_error
             )
+        if near:
+            terms["near_obstacle"] = self.near_obstacle
         return terms
 
 
@@ -283,14 +380,21 @@ class ObjectSearchEnv(FlatNavEnv):
     obstacle or wall, checked on the exact geometry (``collision``). Reaching the can (the
     centre within 0.2 m, not in a colliding step) sets ``is_success``, counts
     ``goals_reached`` and respawns the can; it does not end the episode. Truncated after
-    100 steps (Sec. 4). ``info`` also has ``distance`` (m, to the can), ``confidence``,
-    ``assumed_goal``, ``event`` (``"assumed"``, ``"discarded"`` or ``""``), ``target`` and
-    ``pose``.
+    100 steps (Sec. 4): from the episode start under the default reading, from the last can
+    reached under ``SearchReading(step_limit="target")`` (the env truncates then itself;
+    make it with ``max_episode_steps=reading.max_episode_steps``). ``info`` also has
+    ``distance`` (m, to the can), ``confidence``, ``assumed_goal``, ``event``
+    (``"assumed"``, ``"discarded"`` or ``""``), ``target``, ``pose`` and ``attempt_steps``
+    (steps since the episode start or the last can reached).
 
     ## Arguments
     * ``detector``: an :class:`~roughnav.sim.sensors.ObjectDetector` factory (default the
       geometric detector with confidence noise 0.05, mounted at :data:`CAMERA_MOUNT`).
     * ``layout``: the arena (default :func:`search_layout`).
+    * ``reading``: a :class:`SearchReading`: step limit, spawn rule, whether the can survives
+      a reset, control period, reward constants (default: the literal reading above).
+    * ``solid``: False makes a ghost robot that collisions neither stop nor penalise, for the
+      kinematic ceilings of the oracle (:mod:`roughnav.papers.dqn_object_search.oracle`).
     * ``render_mode``: ``"rgb_array"``.
     """
 
@@ -301,9 +405,13 @@ class ObjectSearchEnv(FlatNavEnv):
         *,
         detector: functools.partial | type | None = None,
         layout: Layout | None = None,
+        reading: SearchReading | None = None,
+        solid: bool = True,
         render_mode: str | None = None,
     ) -> None:
         radius = 0.105
+        self.reading = reading = reading or SearchReading()
+        self.solid = solid
         super().__init__(
             arena=layout or search_layout(),
             robot=functools.partial(
@@ -313,20 +421,24 @@ class ObjectSearchEnv(FlatNavEnv):
             task=GoalTask(
                 goal_radius=GOAL_RADIUS,
                 min_goal_distance=1.0,
+                max_goal_distance=NEAR_DISTANCE if reading.spawn == "near" else math.inf,
                 collision_margin=COLLISION_RANGE - radius,
                 continue_after_goal=True,
             ),
-            physics=PhysicsSpec(physics_hz=1.0 / CONTROL_DT, substeps=1),
+            physics=PhysicsSpec(physics_hz=1.0 / reading.control_dt, substeps=1),
             start_clearance=0.2,
             action_map=DiscreteTable([(LINEAR_SPEED, rate) for rate in YAW_RATES]),
             render_mode=render_mode,
         )
-        EzPickle.__init__(self, detector=detector, layout=layout, render_mode=render_mode)
+        EzPickle.__init__(
+            self, detector=detector, layout=layout, reading=reading, solid=solid,
+            render_mode=render_mode,
+        )  # fmt: skip
         factory = detector or functools.partial(
             GeometricDetector, mount=CAMERA_MOUNT, noise_std=0.05
         )
         self.detector: ObjectDetector = factory()
-        self.reward_fn = SearchReward()
+        self.reward_fn = SearchReward.of(reading.reward)
         self.tracker = GoalTracker()
         low = np.concatenate([np.zeros(N_BEAMS), [0.0, 0.0, -math.pi, 0.0, -math.pi]]).astype(
             np.float32
@@ -337,6 +449,8 @@ class ObjectSearchEnv(FlatNavEnv):
         self.target_id: int | None = None
         self.detection = Detection(0.0, None)
         self._detection_rewarded = False
+        self._attempt_steps = 0
+        self._kept_target: tuple[float, float] | None = None
 
     # -- scene ----------------------------------------------------------------------------------
 
@@ -361,7 +475,21 @@ class ObjectSearchEnv(FlatNavEnv):
     def _sample_start_goal(
         self, rng: np.random.Generator
     ) -> tuple[tuple[float, float, float], tuple[float, float]]:
-        return (0.0, 0.0, float(rng.uniform(-math.pi, math.pi))), self._sample_goal(rng, 0.0, 0.0)
+        start = (0.0, 0.0, float(rng.uniform(-math.pi, math.pi)))
+        goal = self._sample_goal(rng, 0.0, 0.0)  # drawn in every reading: the same stream
+        if self._kept_target is not None:
+            goal = self._kept_target
+        return start, goal
+
+    def _sample_goal(self, rng: np.random.Generator, x: float, y: float) -> tuple[float, float]:
+        """A new can for a robot at (x, y) under the reading's ``spawn``."""
+        if self.reading.spawn != "box":
+            return super()._sample_goal(rng, x, y)
+        for _ in range(1000):
+            goal = super()._sample_goal(rng, x, y)
+            if max(abs(goal[0]), abs(goal[1])) <= SPAWN_BOX:
+                return goal
+        raise RuntimeError(f"no free spot within {SPAWN_BOX} m of the origin")
 
     @property
     def target(self) -> np.ndarray:
@@ -382,6 +510,11 @@ class ObjectSearchEnv(FlatNavEnv):
         self.tracker.reset()
         self._detection_rewarded = False
         self.detection = Detection(0.0, None)
+        self._attempt_steps = 0
+        if seed is not None or not self.reading.keep_target or self.target_id is None:
+            self._kept_target = None  # a seeded reset starts afresh
+        else:
+            self._kept_target = (float(self.goal[0]), float(self.goal[1]))
         _, info = super().reset(seed=seed, options=options)
         self._place_target((float(self.goal[0]), float(self.goal[1])))
         assert self.robot is not None
@@ -395,12 +528,16 @@ class ObjectSearchEnv(FlatNavEnv):
     ) -> tuple[dict[str, float], bool, dict[str, Any]]:
         """The search task of Sec. 3.4: arrival respawns the can, detection feeds the tracker,
         :class:`SearchReward` pays; only a collision ends the episode."""
-        collided = self._clearance(state) < self.task.collision_margin
+        assert self.robot is not None
+        clearance = self._clearance(state)
+        collided = self.solid and clearance < self.task.collision_margin
         reached = not collided and (
             math.hypot(self.goal[0] - state.x, self.goal[1] - state.y) < GOAL_RADIUS
         )
+        self._attempt_steps += 1
         if reached:
             self._goals_reached += 1
+            self._attempt_steps = 0
             self.tracker.reset()
             self._detection_rewarded = False
             self._place_target(self._sample_goal(self.np_random, state.x, state.y))
@@ -419,9 +556,18 @@ class ObjectSearchEnv(FlatNavEnv):
             heading_error=bearing,
             distance=distance,
             start_distance=self.tracker.start_distance,
+            near=self.solid and clearance + self.robot.radius < NEAR_OBSTACLE_RANGE,
         )
         info = {"is_success": reached, "collision": collided, **self._info(state, event)}
         return terms, collided, info
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = super().step(action)
+        # under the ``target`` step limit the env ends an attempt that ran out of steps itself
+        # (the time limit it is made with is only the cap, :data:`TARGET_CAP`)
+        out_of_steps = self.reading.step_limit == "target" and self._attempt_steps >= EPISODE_STEPS
+        info["attempt_steps"] = self._attempt_steps
+        return obs, reward, terminated, truncated or (out_of_steps and not terminated), info
 
     def place(
         self, pose: tuple[float, float, float], target: tuple[float, float] | None = None

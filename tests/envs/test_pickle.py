@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import roughnav
-from roughnav.envs.object_search import CAMERA_MOUNT
+from roughnav.envs.object_search import CAMERA_MOUNT, SearchReading
 from roughnav.sim.arenas import ArenaSpec, Layout, Obstacle
 from roughnav.sim.robots import IcrKinematicModel
 from roughnav.sim.sensors import DepthCamera, GeometricDetector, Lidar2D
@@ -29,6 +29,7 @@ NON_DEFAULT = {
     "roughnav/ObjectSearch-v0": {
         "layout": Layout(6.0, 6.0, obstacles=(Obstacle.box(1.5, 1.5, (0.6, 0.6, 0.5)),)),
         "detector": functools.partial(GeometricDetector, mount=CAMERA_MOUNT, noise_std=0.1),
+        "reading": SearchReading("target", "box", True, 0.2, "robotis4"),
     },
     "roughnav/SkidSteerNav-v0": {
         "world": "C",

@@ -64,17 +64,24 @@ def test_distance_factor_and_the_product_of_eq_13():
     kw = dict(action=2, collided=False, reached=False, first_detection=False, assumed=True,
               heading_error=0.0, distance=1.0, start_distance=2.0)  # fmt: skip
     assert r(**kw) == pytest.approx(
-        {"collision": 0.0, "goal": 0.0, "detection": 0.0, "heading": 5.0 * math.sqrt(2.0)}
+        {
+            "collision": 0.0,
+            "goal": 0.0,
+            "detection": 0.0,
+            "heading": 5.0 * math.sqrt(2.0),
+            "near_obstacle": 0.0,
+        }  # the paper has no near-obstacle term: 0 even when near
     )
     assert sum(r(**{**kw, "assumed": False}).values()) == 0.0  # searching: nothing
     assert r(**{**kw, "first_detection": True})["detection"] == 500.0
     assert r(**{**kw, "first_detection": True})["heading"] == 0.0
     assert r(**{**kw, "reached": True}) == pytest.approx(
-        {"collision": 0.0, "goal": 100.0, "detection": 0.0, "heading": 0.0}
+        {"collision": 0.0, "goal": 100.0, "detection": 0.0, "heading": 0.0, "near_obstacle": 0.0}
     )
     assert r(**{**kw, "collided": True, "reached": True}) == pytest.approx(
-        {"collision": -100.0, "goal": 0.0, "detection": 0.0, "heading": 0.0}
+        {"collision": -100.0, "goal": 0.0, "detection": 0.0, "heading": 0.0, "near_obstacle": 0.0}
     )
+    assert r(**{**kw, "near": True})["near_obstacle"] == 0.0
 
 
 def test_tracker_assumes_refines_confirms_and_discards():

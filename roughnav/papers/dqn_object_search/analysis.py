@@ -150,10 +150,17 @@ def sweep_rows(per_seed: pd.DataFrame, binned: pd.DataFrame) -> list[dict[str, A
 def gamma_table(merged: pd.DataFrame) -> pd.DataFrame:
     """Per agent and gamma: final average training return and test goals, IQM over seeds with
     the 95 % CI's ends (``<metric>_low``, ``<metric>_high``)."""
+    return sweep_table(merged, "gamma")
+
+
+def sweep_table(merged: pd.DataFrame, field: str) -> pd.DataFrame:
+    """Per agent and value of the swept ``field`` of a merged sweep: final average training
+    return and test goals, IQM over seeds with the 95 % CI's ends (``<metric>_low``,
+    ``<metric>_high``) and the number of seeds."""
     rows = []
     scalar = merged[merged["metric"].isin(["final_avg_return", "test_goals_mean"])]
-    for (agent, gamma), g in scalar.groupby(["agent", "gamma"], sort=True):
-        row: dict[str, Any] = {"agent": agent, "gamma": gamma}
+    for (agent, value), g in scalar.groupby(["agent", field], sort=True):
+        row: dict[str, Any] = {"agent": agent, field: value}
         for metric in ("final_avg_return", "test_goals_mean"):
             est = interval_estimate(g.loc[g["metric"] == metric, "value"].to_numpy())
             row[metric] = est.value
@@ -163,9 +170,39 @@ def gamma_table(merged: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+READING_SWEEPS = {"readings": "step_limit", "readings_spawn": "target_spawn",
+                  "readings_reward": "reward_constants"}  # fmt: skip
+"""The sweeps of the readings (notebooks/dqn_object_search.sweeps.yaml) and the field each one
+varies, the others kept at the adopted reading."""
+
+
+def reading_sweep_sentence(table: pd.DataFrame, field: str, adopted: Any) -> str:
+    """Which value of ``field`` gave DDQN the most test cans, beside the adopted one, from a
+    :func:`sweep_table` (IQM over seeds, 95 % CI)."""
+    part = table[table["agent"] == "ddqn"].set_index(field)
+    if part.empty:
+        return f"No DDQN point in the {field} sweep."
+
+    def cell(v: Any) -> str:
+        r = part.loc[v]
+        return (f"{r['test_goals_mean']:.1f} [{r['test_goals_mean_low']:.1f}, "
+                f"{r['test_goals_mean_high']:.1f}]")  # fmt: skip
+
+    best = part["test_goals_mean"].idxmax()
+    text = f"DDQN's test cans per 100 episodes by `{field}`: " + "; ".join(
+        f"`{v}` {cell(v)}" for v in part.index
+    )
+    text += f" (IQM over {int(part['seeds'].max())} seeds, 95 % bootstrap CI over seeds)."
+    if adopted in part.index and best != adopted:
+        text += f" The most is at `{best}`, not at the adopted `{adopted}`."
+    elif adopted in part.index:
+        text += f" The adopted `{adopted}` gives the most."
+    return text
+
+
 # -- the claims' measurements: one estimate per rule metric of papers/dqn_object_search.yaml ---
 
-NOT_SETUP = ("seeds", "device", "detector_views")
+NOT_SETUP = ("seeds", "device", "detector_views", "oracle_episodes")
 """Config fields that are not the paper's setup (it trains one agent of each kind; the views
 check our own detector), so a profile that changes them deviates from nothing it states."""
 REPS = 2000
@@ -536,8 +573,8 @@ def _cause(row: Row, ev: Evidence) -> str:
             f"for {name}, γ = 0.99 {_standing(g, 'late_reward')} on the last-quarter reward and "
             f"{_standing(g, 'test_goals')} on the test goals; the sweep trains "
             f"{p['total_steps']:,} steps a point (the paper: {paper_steps:,}), and γ = 0.99 "
-            "looks 1/(1 − γ) = 100 steps ahead, a whole episode, which may need the longer "
-            "training the sweep has not been run with"
+            "looks 1/(1 − γ) = 100 steps ahead, the whole time allowed for one can, which may "
+            "need the longer training the sweep has not been run with"
         )
     if metric.startswith("early_reward_gap"):
         r = m["reward_first_quarter"]

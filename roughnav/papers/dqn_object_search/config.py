@@ -9,7 +9,7 @@ reward the paper uses. Light on purpose: :mod:`roughnav.registry` imports it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from roughnav.config import (
     SEED_BOUNDS,
@@ -21,6 +21,9 @@ from roughnav.config import (
     param,
 )
 
+if TYPE_CHECKING:
+    from roughnav.envs.object_search import SearchReading
+
 PAPER_ID = "dqn_object_search"
 AGENTS = ("dqn", "ddqn")
 """``dqn``: SB3's DQN target (max over the target network); ``ddqn``: Double DQN (eq. 3)."""
@@ -29,6 +32,11 @@ EVAL_ENVS = ("search",)
 """The worlds ``roughnav evaluate dqn_object_search --env`` accepts: the search arena."""
 DETECTORS = ("geometric", "pixel")
 """The object detectors of the search env: the geometric stand-in and the pixel detector."""
+STEP_LIMITS = ("episode", "target")
+SPAWNS = ("arena", "box", "near")
+REWARDS = ("paper", "robotis1", "robotis4")
+"""The choices of the reading fields (:class:`roughnav.envs.object_search.SearchReading`, which
+checks the same; repeated here because this module must not import the env)."""
 
 
 @dataclass(frozen=True)
@@ -76,6 +84,47 @@ class DqnObjectSearchConfig(PaperConfig):
         at_least=0,
         at_most=1,
     )
+    step_limit: str = param(
+        "target",
+        "where the 100-step limit counts from: the episode start, or the last can reached",
+        "Sec. 4: an episode ends when the robot 'does not reach the target object location "
+        "within 100 time-step limits' and after a target it 'will continue from the last "
+        "state'; the oracle ceilings (section 2) rule out 'episode' at 0.36 s",
+        choices=STEP_LIMITS,
+    )
+    target_spawn: str = param(
+        "arena",
+        "where a new can is drawn: the free arena, a +-2 m box around the origin, or within "
+        "2 m of the robot (each at least 1 m from it)",
+        "Sec. 4 'random location'; 'box' is ROBOTIS stage 4's extent; 'near' our bound",
+        choices=SPAWNS,
+    )
+    keep_target: bool = param(
+        False,
+        "the can stays where it was across a reset (a new one only when reached)",
+        "unstated in the paper; ROBOTIS keeps its goal across the collision reset",
+    )
+    control_dt: float = param(
+        0.36,
+        "seconds per step",
+        "unstated; 15 h for 150,000 steps (Sec. 4) is 0.36 s; ROBOTIS steps at the laser's 5 Hz "
+        "(0.2 s)",
+        above=0,
+        at_most=1,
+    )
+    reward_constants: str = param(
+        "paper",
+        "collision / arrival / near-obstacle constants: the paper's +-100, or ROBOTIS stage 1 "
+        "(+-200) or stage 4 (-500 / +1000, -5 within 0.5 m of an obstacle)",
+        "Sec. 3.4 (3); ROBOTIS turtlebot3_dqn environment_stage_1/4",
+        choices=REWARDS,
+    )
+    oracle_episodes: int = param(
+        100,
+        "episodes per reading and scripted searcher of the oracle ceilings",
+        "issue #18: an oracle under each candidate reading",
+        budget=True,
+    )
     evaluations: int = param(5, "independent test runs per agent", "Sec. 4, Table 3", at_least=2)
     eval_episodes: int = param(
         100, "episodes per test run", "Sec. 4: 100 test episodes", budget=True
@@ -94,6 +143,7 @@ class DqnObjectSearchConfig(PaperConfig):
             "total_steps": 1500,
             "eval_episodes": 5,
             "detector_views": 20,
+            "oracle_episodes": 2,
         },
         "quick": {"seeds": (0, 1, 2), "total_steps": 60_000},
         "paper": {},
@@ -126,7 +176,16 @@ class DqnParams(TrainParams):
     learning_starts: int
     train_freq: int
     detector_noise: float
+    step_limit: str
+    target_spawn: str
+    keep_target: bool
+    control_dt: float
+    reward_constants: str
     device: str
+
+    def reading(self) -> SearchReading:
+        """The env's reading of the episode rules under these parameters."""
+        return reading_of(self)
 
     @classmethod
     def of(cls, config: DqnObjectSearchConfig, agent: str) -> DqnParams:
@@ -146,8 +205,36 @@ class DqnParams(TrainParams):
             learning_starts=config.learning_starts,
             train_freq=config.train_freq,
             detector_noise=config.detector_noise,
+            step_limit=config.step_limit,
+            target_spawn=config.target_spawn,
+            keep_target=config.keep_target,
+            control_dt=config.control_dt,
+            reward_constants=config.reward_constants,
             device=config.device,
         )
+
+
+@dataclass(frozen=True)
+class OracleParams(TrainParams):
+    """What the oracle-ceiling run gets: ``total_steps`` is its episodes, all readings and
+    searchers together (the unit of its progress bar)."""
+
+    episodes: int
+    detector_noise: float
+
+
+def reading_of(values: Any) -> SearchReading:
+    """The :class:`~roughnav.envs.object_search.SearchReading` of a config or params object
+    (anything with the five reading fields)."""
+    from roughnav.envs.object_search import SearchReading
+
+    return SearchReading(
+        step_limit=values.step_limit,
+        spawn=values.target_spawn,
+        keep_target=values.keep_target,
+        control_dt=values.control_dt,
+        reward=values.reward_constants,
+    )
 
 
 PAPER = Paper(

@@ -8,6 +8,7 @@ camera views and ``roughnav evaluate dqn_object_search``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -20,7 +21,7 @@ import pandas as pd
 
 from roughnav.agents.dqn import TdLoggingDQN
 from roughnav.agents.policy import Policy, SB3Policy, greedy_q_action
-from roughnav.envs.object_search import CAMERA_MOUNT
+from roughnav.envs.object_search import CAMERA_MOUNT, SearchReading
 from roughnav.evaluation import saved_runs
 from roughnav.experiment import MODEL_FILE, RunSpec, parallel_map
 from roughnav.papers.dqn_object_search.config import (
@@ -28,6 +29,8 @@ from roughnav.papers.dqn_object_search.config import (
     EVAL_ENVS,
     PAPER_ID,
     DqnObjectSearchConfig,
+    DqnParams,
+    reading_of,
 )
 from roughnav.papers.dqn_object_search.train import agent_class, make_env
 from roughnav.paths import AGENTS_DIR, EPISODES_FILE
@@ -90,12 +93,14 @@ def evaluate_episodes(
     episodes: int,
     seed: int,
     detector_noise: float = 0.05,
+    reading: SearchReading | None = None,
 ) -> pd.DataFrame:
     """Table 3 protocol, episode by episode: ``evaluations`` independent test runs of
     ``episodes`` episodes each; run ``e`` (``evaluation`` ``e + 1``) uses evaluation seed
     ``seed + e``. One row per test episode (the columns of :func:`run_episodes` and
-    ``evaluation``); :func:`per_test_run` counts them per run."""
-    env = make_env(detector_noise)
+    ``evaluation``); :func:`per_test_run` counts them per run. ``reading``: the episode
+    rules the agent trained under (default the registered env's)."""
+    env = make_env(detector_noise, reading=reading)
     try:
         policy = greedy_policy(load_model(model_path, agent))
         frames = [
@@ -132,19 +137,21 @@ def evaluate(
     episodes: int,
     seed: int,
     detector_noise: float = 0.05,
+    reading: SearchReading | None = None,
 ) -> pd.DataFrame:
     """Table 3 protocol: ``evaluations`` independent test runs of ``episodes`` episodes each,
     one row per test run (:func:`per_test_run` of :func:`evaluate_episodes`)."""
     return per_test_run(
-        evaluate_episodes(model_path, agent, evaluations, episodes, seed, detector_noise)
+        evaluate_episodes(model_path, agent, evaluations, episodes, seed, detector_noise, reading)
     )
 
 
 def _evaluate_spec(job: tuple[RunSpec, int, int, float]) -> pd.DataFrame:
     spec, evaluations, episodes, noise = job
+    reading = spec.params.reading() if isinstance(spec.params, DqnParams) else None
     table = evaluate_episodes(
         spec.run_dir / MODEL_FILE, spec.variant, evaluations, episodes,
-        EVAL_SEED_BASE + EVAL_SEED_STRIDE * spec.seed, noise,
+        EVAL_SEED_BASE + EVAL_SEED_STRIDE * spec.seed, noise, reading,
     )  # fmt: skip
     return table.assign(variant=spec.variant, seed=spec.seed)
 
@@ -173,9 +180,11 @@ def evaluate_cli(
     for run_dir in runs:
         table = evaluate(
             run_dir / MODEL_FILE, variant, config.evaluations, episodes, seed,
-            config.detector_noise,
+            config.detector_noise, reading_of(config),
         )  # fmt: skip
         per_seed[run_dir.name] = {
+            "goals_per_100_episodes": float(100.0 * table["goals"].sum() / table["episodes"].sum()),
+            "collisions_per_episode": float(table["collisions"].sum() / table["episodes"].sum()),
             "goals_mean": float(table["goals"].mean()),
             "goals_std": float(table["goals"].std(ddof=1)),
             "goals_max": int(table["goals"].max()),
@@ -183,17 +192,24 @@ def evaluate_cli(
         }
     return {"paper": PAPER_ID, "profile": profile, "env": env, "agent": variant,
             "episodes_per_run": episodes, "runs": config.evaluations, "seed": seed,
+            "reading": dataclasses.asdict(reading_of(config)),
             "per_seed": per_seed}  # fmt: skip
 
 
 # -- one search, step by step (Fig. 10) -------------------------------------------------------
 
 
-def search_trace(model_path: Path, agent: str, seed: int, max_episodes: int = 20) -> pd.DataFrame:
+def search_trace(
+    model_path: Path,
+    agent: str,
+    seed: int,
+    max_episodes: int = 20,
+    reading: SearchReading | None = None,
+) -> pd.DataFrame:
     """One test episode that searches, detects and then reaches the can, step by step: pose,
     confidence, assumed goal and events — the first of ``max_episodes`` seeded episodes in
     which a goal is assumed before the arrival, else the last one tried."""
-    env = make_env(0.05)
+    env = make_env(0.05, reading=reading)
     policy = greedy_policy(load_model(model_path, agent))
     obs, info = env.reset(seed=seed)
     rows: list[dict[str, Any]] = []

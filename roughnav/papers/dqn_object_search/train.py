@@ -22,7 +22,7 @@ from roughnav.agents.dqn import DoubleDQN, TdLoggingDQN
 from roughnav.agents.training import EpisodeLogger, finish_run
 from roughnav.config import ParameterError
 from roughnav.devices import resolve_device
-from roughnav.envs.object_search import CAMERA_MOUNT
+from roughnav.envs.object_search import CAMERA_MOUNT, SearchReading
 from roughnav.experiment import Progress, RunSpec
 from roughnav.papers.dqn_object_search.config import (
     AGENTS,
@@ -47,15 +47,23 @@ def run_specs(config: DqnObjectSearchConfig, root: Path) -> list[RunSpec]:
     ]
 
 
-def make_env(detector_noise: float, detector: str = "geometric") -> gym.Env:
-    """The search env with the 100-step limit; ``detector`` geometric or pixel."""
+def make_env(
+    detector_noise: float,
+    detector: str = "geometric",
+    reading: SearchReading | None = None,
+    solid: bool = True,
+) -> gym.Env:
+    """The search env under ``reading`` (default the registered one) with its time limit;
+    ``detector`` geometric or pixel; ``solid=False`` the oracle's ghost robot."""
     if detector == "geometric":
         factory = functools.partial(GeometricDetector, mount=CAMERA_MOUNT, noise_std=detector_noise)
     elif detector == "pixel":
         factory = functools.partial(ColourDetector, mount=CAMERA_MOUNT)
     else:
         raise ValueError(f"detector: unknown {detector!r}; allowed: {', '.join(DETECTORS)}")
-    return gym.make(ENV_ID, detector=factory)
+    reading = reading or SearchReading()
+    return gym.make(ENV_ID, detector=factory, reading=reading, solid=solid,
+                    max_episode_steps=reading.max_episode_steps)  # fmt: skip
 
 
 def agent_class(agent: str) -> type[TdLoggingDQN]:
@@ -104,7 +112,7 @@ def train(spec: RunSpec, out_dir: Path, progress: Progress) -> dict[str, Any]:
     p = spec.params
     if not isinstance(p, DqnParams):
         raise TypeError(f"{spec.key}: expected DqnParams, got {type(p).__name__}")
-    env = make_env(p.detector_noise)
+    env = make_env(p.detector_noise, reading=p.reading())
     model = agent_class(p.agent)(
         "MlpPolicy",
         env,

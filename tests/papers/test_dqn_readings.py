@@ -1,0 +1,194 @@
+"""dqn_object_search, issue #18: the candidate readings of the paper's episode rules (step
+limit, spawn, can kept across a reset, control period, reward constants) on hand-made
+episodes, and the oracle searchers whose ceilings judge them."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import roughnav  # noqa: F401
+from roughnav.config import ParameterError
+from roughnav.envs import object_search as search
+from roughnav.envs.object_search import SearchReading, SearchReward
+from roughnav.papers.dqn_object_search import config as dqn_config
+from roughnav.papers.dqn_object_search import oracle, train
+from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, DqnParams
+
+
+def ghost(reading, seed=3):
+    env = train.make_env(0.0, reading=reading, solid=False)
+    env.reset(seed=seed)
+    return env
+
+
+@pytest.mark.parametrize(("limit", "end", "goals"), [("episode", 100, 1), ("target", 250, 2)])
+def test_a_can_at_step_90_and_another_at_150_end_or_continue_as_the_reading_says(limit, end, goals):
+    env = ghost(SearchReading(step_limit=limit))
+    base = env.unwrapped
+    for t in range(1, 400):
+        if t in (90, 150):  # 0.1 m behind the can, facing it: this step reaches it
+            tx, ty = base.target
+            base.robot.reset(float(tx) - 0.1, float(ty), 0.0)
+        _, _, terminated, truncated, info = env.step(2 if t in (90, 150) else 0)
+        if t in (90, 150) and t < end:
+            assert info["is_success"] and info["attempt_steps"] == 0
+        if terminated or truncated:
+            break
+    assert t == end and truncated and not terminated
+    assert info["goals_reached"] == goals
+    env.close()
+
+
+def test_the_target_reading_is_cut_at_its_cap():
+    reading = SearchReading(step_limit="target")
+    assert reading.max_episode_steps == search.TARGET_CAP
+    assert SearchReading().max_episode_steps == search.EPISODE_STEPS == 100
+    env = ghost(reading)
+    base = env.unwrapped
+    for t in range(1, search.TARGET_CAP + 1):
+        if t % 50 == 0:  # a can every 50 steps: no attempt ever runs out
+            tx, ty = base.target
+            base.robot.reset(float(tx) - 0.1, float(ty), 0.0)
+        _, _, terminated, truncated, info = env.step(2 if t % 50 == 0 else 0)
+        if terminated or truncated:
+            break
+    assert t == search.TARGET_CAP and truncated and info["goals_reached"] == 20
+    env.close()
+
+
+@pytest.mark.parametrize("spawn", search.SPAWNS)
+def test_spawn_rules_are_respected(spawn):
+    env = ghost(SearchReading(spawn=spawn))
+    base = env.unwrapped
+    rng = np.random.default_rng(0)
+    robot = (1.5, -0.5)
+    cans = np.array([base._sample_goal(rng, *robot) for _ in range(300)])
+    far = np.hypot(cans[:, 0] - robot[0], cans[:, 1] - robot[1])
+    assert far.min() >= 1.0  # every reading keeps a new can at least 1 m from the robot
+    in_box = np.abs(cans).max(axis=1) <= search.SPAWN_BOX
+    near = far <= search.NEAR_DISTANCE
+    assert in_box.all() == (spawn == "box")  # the arena draws outside the box too
+    assert near.all() == (spawn == "near")
+    assert all(base.arena.is_free(x, y, 0.3) for x, y in cans)
+    env.close()
+
+
+@pytest.mark.parametrize("keep", [True, False])
+def test_the_can_survives_a_collision_reset_only_when_the_reading_keeps_it(keep):
+    env = train.make_env(0.0, reading=SearchReading(keep_target=keep))
+    env.reset(seed=5)
+    base = env.unwrapped
+    base.robot.reset(2.8, 0.0, 0.0)  # facing the wall at x = 3
+    for _ in range(5):
+        _, reward, terminated, _, info = env.step(2)
+        if terminated:
+            break
+    assert terminated and info["collision"] and reward == -100.0
+    before = info["target"]
+    _, info = env.reset()
+    assert (info["target"] == before) == keep
+    _, info = env.reset(seed=5)  # a seeded reset starts afresh in either reading
+    env.close()
+
+
+def test_control_period_and_reward_constants():
+    env = train.make_env(0.0, reading=SearchReading(control_dt=0.2, reward="robotis4"))
+    env.reset(seed=5)
+    base = env.unwrapped
+    assert base.world.control_dt == pytest.approx(0.2)
+    assert isinstance(base.reward_fn, SearchReward)
+    assert (base.reward_fn.collision, base.reward_fn.goal) == (-500.0, 1000.0)
+    base.robot.reset(0.0, 2.49, math.pi)  # 0.51 m from the wall at y = 3, along it
+    _, _, _, _, info = env.step(2)
+    assert info["reward_near_obstacle"] == 0.0
+    base.robot.reset(0.0, 2.55, math.pi)  # 0.45 m from it
+    _, _, _, _, info = env.step(2)
+    assert info["reward_near_obstacle"] == -5.0 and not info["collision"]
+    base.robot.reset(0.0, 2.85, math.pi / 2)  # into the wall: 0.096 m after the step
+    _, reward, terminated, _, info = env.step(2)
+    assert terminated and reward == -500.0 and info["reward_near_obstacle"] == 0.0
+    env.close()
+    terms = SearchReward.of("robotis1")(action=2, collided=False, reached=True,
+                                        first_detection=False, assumed=True, heading_error=0.0,
+                                        distance=0.1, start_distance=2.0, near=True)  # fmt: skip
+    assert terms == {"collision": 0.0, "goal": 200.0, "detection": 0.0, "heading": 0.0,
+                     "near_obstacle": 0.0}  # fmt: skip
+
+
+def test_bad_readings_are_refused_and_the_config_names_the_same_choices():
+    for bad in ({"step_limit": "attempt"}, {"spawn": "ring"}, {"reward": "x"},
+                {"control_dt": 0.0}):  # fmt: skip
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            SearchReading(**bad)
+    assert dqn_config.STEP_LIMITS == search.STEP_LIMITS
+    assert dqn_config.SPAWNS == search.SPAWNS and dqn_config.REWARDS == search.REWARDS
+    with pytest.raises(ParameterError, match="step_limit"):
+        DqnObjectSearchConfig(step_limit="attempt").validate()
+    config = DqnObjectSearchConfig(target_spawn="box", keep_target=True, control_dt=0.2)
+    reading = DqnParams.of(config, "ddqn").reading()
+    assert reading == SearchReading("target", "box", True, 0.2, "paper")
+    assert dqn_config.reading_of(config) == reading
+
+
+# -- the oracle -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("bearing_deg", "expected"),
+    [(0.0, 2), (45.0, 0), (15.0, 1), (-10.0, 3), (-30.0, 4), (-170.0, 4)],
+)
+def test_pursuit_turns_onto_the_target(bearing_deg, expected):
+    b = math.radians(bearing_deg)
+    pose = (1.0, 1.0, 0.3)
+    target = (1.0 + 2.0 * math.cos(0.3 + b), 1.0 + 2.0 * math.sin(0.3 + b))
+    assert oracle.pursuit_action(pose, target, 0.36) == expected
+
+
+def test_the_perfect_searcher_cannot_beat_the_kinematic_bound_and_is_deterministic():
+    # each new can is >= 1 m away and counts within 0.2 m: >= 0.8 m of driving at 0.15 m/s
+    for dt in (0.36, 0.2):
+        reading = SearchReading(control_dt=dt)
+        table = oracle.run_searcher(reading, "perfect", 4, seed=11)
+        bound = 100 // math.ceil(0.8 / (0.15 * dt))
+        assert (table["goals"] <= bound).all() and (table["goals"] >= 1).all()
+        assert (table["steps"] == 100).all() and (table["end"] == "timeout").all()
+        pd.testing.assert_frame_equal(table, oracle.run_searcher(reading, "perfect", 4, seed=11))
+    # at 0.2 s a perfect robot gets ~1 can an episode: well under the paper's 1.71 best
+    slow = oracle.run_searcher(SearchReading(control_dt=0.2), "perfect", 6, seed=11)
+    assert slow["goals"].mean() < oracle.PAPER_BEST_RUN / 100
+
+
+def test_the_detector_searcher_turns_until_it_sees_something():
+    env = ghost(SearchReading())
+    base = env.unwrapped
+    base.place((0.0, 0.0, 0.0), (-2.0, 0.0))  # the can behind the robot: nothing assumed
+    searcher = oracle.ScriptedSearcher("detector")
+    assert base.tracker.goal is None and searcher(base) == 0
+    base.place((0.0, 0.0, 0.0), (1.5, 0.3))  # in view, close: assumed, pursued
+    assert base.tracker.goal is not None and searcher(base) in (1, 2)
+    with pytest.raises(ValueError, match="knowledge"):
+        oracle.ScriptedSearcher("psychic")
+    env.close()
+
+
+def test_ruled_out_is_the_perfect_searchers_ci_below_the_papers_best_run():
+    table = pd.DataFrame({
+        "reading": ["a", "a", "b", "b"], "searcher": ["perfect", "detector"] * 2,
+        "ci_high": [165.0, 120.0, 400.0, 150.0],
+    })  # fmt: skip
+    assert oracle.ruled_out(table).tolist() == [True, True, False, False]
+    assert oracle.ruled_out(table, best_run=100).tolist() == [False] * 4
+
+
+def test_oracle_run_specs_write_their_ceilings(tmp_path):
+    config = DqnObjectSearchConfig().for_profile("smoke")
+    specs = oracle.run_specs(config, tmp_path)
+    assert [s.variant for s in specs] == ["oracle_perfect", "oracle_detector"]
+    assert specs[0].params.total_steps == config.oracle_episodes * len(oracle.READINGS)
+    few = {k: oracle.READINGS[k] for k in list(oracle.READINGS)[:2]}
+    table = oracle.ceilings(few, 2, 5, ("perfect",))
+    assert list(table["reading"]) == list(few) and (table["episodes"] == 2).all()
+    assert (table["ci_low"] <= table["goals_per_100"]).all()
+    assert (table["goals_per_100"] <= table["ci_high"]).all()
