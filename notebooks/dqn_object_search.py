@@ -188,7 +188,7 @@ print("\n".join(f"- {d}" for d in deviations) or "- none: this is the paper's bu
 oracle_specs = oracle.run_specs(config, out / AGENTS_DIR)
 run_all(oracle_specs)
 ceilings = oracle.load_ceilings(oracle_specs)
-save_table(ceilings, out, "oracle_ceilings")
+save_table(ceilings.round({"goals_per_100": 1, "ci_low": 1, "ci_high": 1}), out, "oracle_ceilings")
 fig = figures.plot_ceilings(ceilings, analysis.PAPER_TABLE3)
 save_figure(fig, out, "oracle_ceilings")
 plt.show()

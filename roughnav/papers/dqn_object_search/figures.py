@@ -220,33 +220,36 @@ def sweep_figures(merged: pd.DataFrame, aggregated: pd.DataFrame, out_dir: Path)
 
 def plot_ceilings(table: pd.DataFrame, paper: dict[str, tuple[float, float, float]]) -> Figure:
     """The oracle ceilings (issue #18): cans per 100 episodes of the perfect and the detector
-    searcher under each reading (95 % bootstrap CI over episodes; hatched: a reading the
-    rule rules out), against Table 3's means and best run (``paper``: agent -> mean, std,
-    max)."""
+    searcher under each reading, a dot with its 95 % bootstrap CI over episodes (open
+    markers: a count cut by the episode cap, so a lower bound), against Table 3's means and
+    best run (``paper``: agent -> mean, std, max). Readings the rule rules out are named so."""
     readings = list(dict.fromkeys(table["reading"]))
-    fig, ax = plt.subplots(figsize=(9, 0.45 * len(readings) + 1.6))
+    fig, ax = plt.subplots(figsize=(10, 0.42 * len(readings) + 2.4))
     y = np.arange(len(readings))
-    searchers = ((-0.2, "perfect", "#444444"), (0.2, "detector", "#d08020"))
-    for offset, searcher, colour in searchers:
+    searchers = ((-0.15, "perfect", "#333333", "o"), (0.15, "detector", "#d08020", "s"))
+    for offset, searcher, colour, marker in searchers:
         part = table[table["searcher"] == searcher].set_index("reading").reindex(readings)
         err = [part["goals_per_100"] - part["ci_low"], part["ci_high"] - part["goals_per_100"]]
-        bars = ax.barh(y + offset, part["goals_per_100"], height=0.38, color=colour,
-                       xerr=err, capsize=2, label=f"{searcher} searcher (95 % CI)")  # fmt: skip
-        for bar, out in zip(bars, part["ruled_out"], strict=True):
-            if out:
-                bar.set_hatch("///")
-                bar.set_edgecolor("white")
+        ax.errorbar(part["goals_per_100"], y + offset, xerr=err, fmt="none", ecolor=colour,
+                    capsize=2, lw=1)  # fmt: skip
+        cut = (part["cut_share"] > 0).to_numpy()
+        ax.scatter(part["goals_per_100"][~cut], (y + offset)[~cut], color=colour, marker=marker,
+                   zorder=3, label=f"{searcher} searcher (95 % CI)")  # fmt: skip
+        ax.scatter(part["goals_per_100"][cut], (y + offset)[cut], facecolor="white",
+                   edgecolor=colour, marker=marker, zorder=3,
+                   label=f"{searcher}, some episodes cut at the cap (lower bound)")  # fmt: skip
     styles = (("dqn", "DQN mean", ":"), ("ddqn", "DDQN mean", "--"))
     for agent, label, style in styles:
         ax.axvline(paper[agent][0], color="tab:blue", ls=style, lw=1, label=f"paper: {label}")
     ax.axvline(max(v[2] for v in paper.values()), color="tab:red", lw=1.2,
                label="paper: best test run")  # fmt: skip
+    out = table.groupby("reading")["ruled_out"].first()
     ax.set_xscale("log")
-    ax.set_yticks(y, readings)
+    ax.set_yticks(y, [f"{r}  (ruled out)" if out[r] else r for r in readings])
     ax.invert_yaxis()
     ax.set(xlabel="cans reached per 100 episodes (log scale)",
            ylabel="reading: step limit / spawn / control period",
-           title="Oracle ceilings of the search (ghost robot; hatched: ruled out)")  # fmt: skip
-    ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
+           title="Oracle ceilings of the search (ghost robot)")  # fmt: skip
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=8, loc="lower center", ncol=3)
+    fig.tight_layout(rect=(0.0, 0.1, 1.0, 1.0))
     return fig
