@@ -140,7 +140,8 @@ pd.DataFrame(
 #    SB2's DQN class runs Double DQN *by default* (`double_q=True`) with a dueling MLP
 #    (`dueling=True`); the paper does not say whether its "DQN" turned either off. Ours are
 #    plain MLPs: `dqn` bootstraps from the target network's max, `ddqn` lets the online
-#    network choose (eq. 3, `roughnav.agents.dqn.DoubleDQN`).
+#    network choose (eq. 3, `roughnav.agents.dqn.DoubleDQN`). **Reward scale**: the TD
+#    targets use the rewards times 0.01 (`reward_scale`), see section 2.
 # 6. **Budget.** `paper` trains 150,000 steps per agent on 5 seeds. `quick` trains both agents
 #    on the seeds and at the step count its config table shows; ε anneals over the same first
 #    10 % of training, so the schedule keeps its shape.
@@ -188,7 +189,9 @@ print("\n".join(f"- {d}" for d in deviations) or "- none: this is the paper's bu
 oracle_specs = oracle.run_specs(config, out / AGENTS_DIR)
 run_all(oracle_specs)
 ceilings = oracle.load_ceilings(oracle_specs)
-save_table(ceilings.round({"goals_per_100": 1, "ci_low": 1, "ci_high": 1}), out, "oracle_ceilings")
+counts = ["goals_per_100", "ci_low", "ci_high"]  # whole cans per 100 episodes
+save_table(ceilings.astype({c: float for c in counts}).round(0).astype({c: int for c in counts}),
+           out, "oracle_ceilings")  # fmt: skip
 fig = figures.plot_ceilings(ceilings, analysis.PAPER_TABLE3)
 save_figure(fig, out, "oracle_ceilings")
 plt.show()
@@ -241,6 +244,25 @@ save_figure(fig, out, "fig12_13_15_16_training")
 plt.show()
 trained = evaluate.RunData(episodes, config.to_dict())
 Markdown(figures.training_caption(analysis.claims_per_seed(trained), binned))
+
+# %% [markdown]
+# ### The reward scale: a choice made on validation seeds
+#
+# With the paper's rewards as they are (+500 on a detection, +100 on arrival, −100 on a
+# collision, up to ±10 a step of heading term), most TD errors lie far above 1, where the
+# Huber loss of SB3's DQN (and of SB2's, which the paper used) is linear: every sample pulls
+# on the Q-network with the same force whatever its error, so the Q-values fit something
+# nearer the median than the mean of the returns, and rare large rewards and penalties count
+# for little. In our first quick runs under the adopted reading, cans per training episode
+# peaked in the middle of training and then fell. We tried three remedies on DDQN alone, at
+# this budget, on validation seeds 100–102 that no notebook run uses: rewards × 0.01 in the
+# targets (most errors then fall in the loss's quadratic part), time-outs stored as terminal
+# (SB2's behaviour), and a learning rate of 1e-4. The rule — the most cans per training
+# episode over the last 10,000 steps, adopted only if it beats the paper's scale by more than
+# 0.2 cans and collides no more often — was written while those twelve runs were under way,
+# after the first had finished; it chose × 0.01, now `reward_scale` in the config. Those runs
+# are not part of this notebook; the `learner` sweep (section 6) trains both agents at scale 1
+# on this notebook's seeds, beside the config's 0.01, under the full test protocol.
 
 # %% [markdown]
 # ## 3. Table 3 analogue: five test runs of 100 episodes per agent
@@ -369,15 +391,17 @@ if merged is not None:
 measured.update(analysis.gamma_measurements(merged))
 
 # %% [markdown]
-# ### The learner under the other readings (sweeps `readings`, `readings_spawn`, `readings_reward`)
+# ### One field at a time: the reward scale and the other readings
 #
-# Each sweep changes one field of the reading and keeps the others at the adopted one
-# (`roughnav sweep dqn_object_search --name readings`, and likewise `readings_spawn` and
-# `readings_reward`). The oracle above says what each reading allows; these say what the
-# agents learn under it. They were not used to choose the reading.
+# Each sweep changes one field and keeps the others at this config's values: `learner` the
+# reward scale (section 2), `readings` the step limit, `readings_spawn` where cans appear,
+# `readings_reward` the reward constants (`roughnav sweep dqn_object_search --name learner`,
+# and likewise). The oracle above says what each reading allows; these say what the agents
+# learn under it. None of them chose a setting: the reading was chosen by the oracle and
+# the paper's sentence, the reward scale on validation seeds (section 2).
 
 # %%
-for sweep_name, field in analysis.READING_SWEEPS.items():
+for sweep_name, field in analysis.FIELD_SWEEPS.items():
     reading_merged = sweep_merge.load_merged("dqn_object_search", profile, sweep_name, hint=True)
     if reading_merged is None:
         continue
@@ -386,7 +410,7 @@ for sweep_name, field in analysis.READING_SWEEPS.items():
     display(
         reading_table.round({c: 1 for c in reading_table.columns if "goals" in c or "return" in c})
     )
-    display(Markdown(analysis.reading_sweep_sentence(reading_table, field, getattr(config, field))))
+    display(Markdown(analysis.field_sweep_sentence(reading_table, field, getattr(config, field))))
 
 # %% [markdown]
 # ## 7. The paper against ours

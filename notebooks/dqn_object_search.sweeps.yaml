@@ -34,3 +34,11 @@ sweeps:
       reward_constants: [paper, robotis1, robotis4]  # +-100; ROBOTIS stage 1; stage 4
     jobs: 1
     cpus_per_point: 2
+  # The reward scale of the TD targets (issue #18, the learner): 1 is the paper's rewards as
+  # they are under the Huber loss; 0.01 the config's choice (made on validation seeds 100-102):
+  learner:
+    profile: quick
+    grid:
+      reward_scale: [1.0, 0.01]
+    jobs: 1
+    cpus_per_point: 2

@@ -11,6 +11,8 @@ of every gradient step (the paper's Figs. 13 and 16 plot the TD error).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import torch as th
 import torch.nn.functional as F
@@ -25,6 +27,15 @@ class TdLoggingDQN(LeanDQNMixin, DQN):
     same numbers, less time)."""
 
     td_errors: list[float]
+
+    def __init__(self, *args: Any, reward_scale: float = 1.0, **kwargs: Any) -> None:
+        """SB3's DQN arguments, and ``reward_scale``: the factor the targets apply to the
+        stored rewards (so the Q-values are in scaled units; the logged TD errors are divided
+        back into reward units). 1 leaves SB3's numbers unchanged."""
+        if not reward_scale > 0:
+            raise ValueError(f"reward_scale must be > 0, got {reward_scale!r}")
+        self.reward_scale = float(reward_scale)
+        super().__init__(*args, **kwargs)
 
     def _setup_model(self) -> None:
         super()._setup_model()
@@ -43,7 +54,8 @@ class TdLoggingDQN(LeanDQNMixin, DQN):
         """y = r + gamma (1 - done) V(s'), shape (batch, 1), with V from
         :meth:`next_state_values`."""
         with th.no_grad():
-            return rewards + (1 - dones) * discounts * self.next_state_values(next_observations)
+            scaled = rewards if self.reward_scale == 1.0 else rewards * self.reward_scale
+            return scaled + (1 - dones) * discounts * self.next_state_values(next_observations)
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         self.policy.set_training_mode(True)
@@ -56,7 +68,8 @@ class TdLoggingDQN(LeanDQNMixin, DQN):
             current = th.gather(self.q_net(data.observations), dim=1, index=data.actions.long())
             loss = F.smooth_l1_loss(current, target)
             losses.append(loss.item())
-            self.td_errors.append(float((target - current).abs().mean().item()))
+            td = float((target - current).abs().mean().item())
+            self.td_errors.append(td / self.reward_scale)
             self.policy.optimizer.zero_grad()
             loss.backward()
             th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)

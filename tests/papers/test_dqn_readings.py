@@ -192,3 +192,29 @@ def test_oracle_run_specs_write_their_ceilings(tmp_path):
     assert list(table["reading"]) == list(few) and (table["episodes"] == 2).all()
     assert (table["ci_low"] <= table["goals_per_100"]).all()
     assert (table["goals_per_100"] <= table["ci_high"]).all()
+
+
+# -- the learner fields -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("terminal", "scale"), [(False, 1.0), (True, 0.01)])
+def test_time_outs_and_reward_scale_reach_the_learner(tmp_path, terminal, scale):
+    import torch as th
+
+    from roughnav.agents.dqn import TdLoggingDQN
+
+    config = DqnObjectSearchConfig(timeouts_terminal=terminal, reward_scale=scale, device="cpu")
+    p = DqnParams.of(config, "ddqn")
+    env = train.make_env(0.0, reading=p.reading())
+    model = train.build_model(p, env, seed=0)
+    # SB3 stores a time-out as terminal exactly when it does not handle time-outs
+    assert model.replay_buffer.handle_timeout_termination is (not terminal)
+    assert model.reward_scale == scale
+    obs = th.zeros((1, 29))
+    target = model.td_targets(th.tensor([[200.0]]), th.tensor([[1.0]]), obs, 0.99)
+    assert target.item() == pytest.approx(200.0 * scale)  # terminal: the scaled reward alone
+    model.save(tmp_path / "m.zip")
+    assert TdLoggingDQN.load(tmp_path / "m.zip", device="cpu").reward_scale == scale
+    env.close()
+    with pytest.raises(ValueError, match="reward_scale"):
+        TdLoggingDQN("MlpPolicy", env, reward_scale=0.0)

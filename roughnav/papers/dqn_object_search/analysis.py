@@ -170,13 +170,17 @@ def sweep_table(merged: pd.DataFrame, field: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-READING_SWEEPS = {"readings": "step_limit", "readings_spawn": "target_spawn",
-                  "readings_reward": "reward_constants"}  # fmt: skip
-"""The sweeps of the readings (notebooks/dqn_object_search.sweeps.yaml) and the field each one
-varies, the others kept at the adopted reading."""
+FIELD_SWEEPS = {
+    "learner": "reward_scale",
+    "readings": "step_limit",
+    "readings_spawn": "target_spawn",
+    "readings_reward": "reward_constants",
+}
+"""The one-field sweeps of notebooks/dqn_object_search.sweeps.yaml and the field each one
+varies, the others kept at the config's values."""
 
 
-def reading_sweep_sentence(table: pd.DataFrame, field: str, adopted: Any) -> str:
+def field_sweep_sentence(table: pd.DataFrame, field: str, adopted: Any) -> str:
     """Which value of ``field`` gave DDQN the most test cans, beside the adopted one, from a
     :func:`sweep_table` (IQM over seeds, 95 % CI)."""
     part = table[table["agent"] == "ddqn"].set_index(field)

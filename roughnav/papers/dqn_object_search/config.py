@@ -119,6 +119,18 @@ class DqnObjectSearchConfig(PaperConfig):
         "Sec. 3.4 (3); ROBOTIS turtlebot3_dqn environment_stage_1/4",
         choices=REWARDS,
     )
+    reward_scale: float = param(
+        0.01,
+        "factor on the rewards in the TD targets (the Q-values are in scaled units)",
+        "ours, not the paper's (1): chosen on validation seeds 100-102 among 1, 0.01, time-outs "
+        "as terminal and lr 1e-4 (issue #18; the `learner` sweep shows 1 beside it)",
+        above=0,
+    )
+    timeouts_terminal: bool = param(
+        False,
+        "store a time-out as terminal (no bootstrap), as Stable Baselines 2 did",
+        "SB2's DQN stores done = True at a time-out; SB3 bootstraps it (our default)",
+    )
     oracle_episodes: int = param(
         100,
         "episodes per reading and scripted searcher of the oracle ceilings",
@@ -181,6 +193,8 @@ class DqnParams(TrainParams):
     keep_target: bool
     control_dt: float
     reward_constants: str
+    reward_scale: float
+    timeouts_terminal: bool
     device: str
 
     def reading(self) -> SearchReading:
@@ -210,6 +224,8 @@ class DqnParams(TrainParams):
             keep_target=config.keep_target,
             control_dt=config.control_dt,
             reward_constants=config.reward_constants,
+            reward_scale=config.reward_scale,
+            timeouts_terminal=config.timeouts_terminal,
             device=config.device,
         )
 

@@ -107,18 +107,17 @@ def _summary(episodes: pd.DataFrame) -> dict[str, float]:
     return {"final_goals_per_episode": float(last["goals"].mean()) if len(last) else 0.0}
 
 
-def train(spec: RunSpec, out_dir: Path, progress: Progress) -> dict[str, Any]:
-    """Train one agent for ``total_steps``; save the model and the per-episode log."""
-    p = spec.params
-    if not isinstance(p, DqnParams):
-        raise TypeError(f"{spec.key}: expected DqnParams, got {type(p).__name__}")
-    env = make_env(p.detector_noise, reading=p.reading())
-    model = agent_class(p.agent)(
+def build_model(p: DqnParams, env: gym.Env, seed: int) -> TdLoggingDQN:
+    """The learner of one run on ``env``: Table 2's values and the config's learner fields."""
+    return agent_class(p.agent)(
         "MlpPolicy",
         env,
         learning_rate=p.learning_rate,
         # the buffer never holds more than the run's steps; a larger one changes nothing
         buffer_size=min(p.buffer_size, p.total_steps),
+        # SB3 bootstraps a time-out unless told to store it as terminal (as SB2 did)
+        replay_buffer_kwargs={"handle_timeout_termination": not p.timeouts_terminal},
+        reward_scale=p.reward_scale,
         learning_starts=p.learning_starts,
         batch_size=p.batch_size,
         gamma=p.gamma,
@@ -130,9 +129,18 @@ def train(spec: RunSpec, out_dir: Path, progress: Progress) -> dict[str, Any]:
         exploration_final_eps=p.exploration_final_eps,
         # Adam fused into one kernel per update, as the actor-critics (agents.training)
         policy_kwargs={"net_arch": list(p.net_arch), "optimizer_kwargs": {"fused": True}},
-        seed=spec.seed,
+        seed=seed,
         device=resolve_device(p.device),
     )
+
+
+def train(spec: RunSpec, out_dir: Path, progress: Progress) -> dict[str, Any]:
+    """Train one agent for ``total_steps``; save the model and the per-episode log."""
+    p = spec.params
+    if not isinstance(p, DqnParams):
+        raise TypeError(f"{spec.key}: expected DqnParams, got {type(p).__name__}")
+    env = make_env(p.detector_noise, reading=p.reading())
+    model = build_model(p, env, spec.seed)
     log = SearchEpisodeLog(progress)
     model.learn(int(p.total_steps), callback=log)
     log.flush()
