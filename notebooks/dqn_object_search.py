@@ -426,6 +426,15 @@ runs = [("", measured, deviations)]
 evidence = {"": analysis.Evidence(analysis.claims_per_seed(run), config.to_dict(), gamma_seeds)}
 saved = RESULTS_DIR / "dqn_object_search" / "paper"
 paper_run = None if profile == "paper" else evaluate.load_saved_run(saved)
+stale = [] if paper_run is None else analysis.setup_mismatch(paper_run.parameters)
+if stale:
+    display(Markdown(
+        f"The paper profile's saved run (`{saved.relative_to(RESULTS_DIR.parent)}`) was made with "
+        f"another setup (it lacks or differs in {', '.join(f'`{n}`' for n in stale)}): its rows "
+        "are left out until it is run again (`roughnav reproduce --profile paper --papers "
+        "dqn_object_search`)."
+    ))  # fmt: skip
+    paper_run = None
 if paper_run is not None:
     params = paper_run.parameters
     label = (f"the paper's training budget of {params['total_steps']:,} steps × "

@@ -218,3 +218,14 @@ def test_time_outs_and_reward_scale_reach_the_learner(tmp_path, terminal, scale)
     env.close()
     with pytest.raises(ValueError, match="reward_scale"):
         TdLoggingDQN("MlpPolicy", env, reward_scale=0.0)
+
+
+def test_a_saved_run_from_another_setup_is_not_judged_as_this_one():
+    from roughnav.papers.dqn_object_search import analysis
+
+    paper = DqnObjectSearchConfig().for_profile("paper").to_dict()
+    assert analysis.setup_mismatch(paper) == []
+    older = {k: v for k, v in paper.items() if k not in ("step_limit", "reward_scale")}
+    assert analysis.setup_mismatch(older) == ["step_limit", "reward_scale"]
+    assert analysis.setup_mismatch({**paper, "control_dt": 0.2}) == ["control_dt"]
+    assert analysis.setup_mismatch({**paper, "seeds": [0]}) == []  # not the paper's setup

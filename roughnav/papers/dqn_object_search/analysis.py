@@ -233,6 +233,18 @@ def profile_deviations(values: Mapping[str, Any]) -> list[str]:
     ]
 
 
+def setup_mismatch(values: Mapping[str, Any]) -> list[str]:
+    """The setup fields of the ``paper`` profile that a saved run's config ``values`` lacks
+    or sets otherwise: a run made before a field existed, or under another reading, is not
+    a measurement of this setup."""
+    paper = DqnObjectSearchConfig().for_profile("paper").to_dict()
+    return [
+        name
+        for name in paper
+        if name not in NOT_SETUP and (name not in values or values[name] != paper[name])
+    ]
+
+
 def test_measurements(data: RunData) -> dict[str, Measurement]:
     """The Table 3 metrics: ``goals_per_100_<agent>`` (targets per 100 test episodes) and
     ``collision_rate_<agent>``, each a two-level bootstrap over seeds and test units, and
