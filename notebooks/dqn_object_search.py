@@ -52,7 +52,7 @@ from roughnav.evaluation import interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
 from roughnav.papers.dqn_object_search import analysis, evaluate, figures, oracle, train
 from roughnav.papers.dqn_object_search.config import AGENTS, reading_of
-from roughnav.paths import RESULTS_DIR
+from roughnav.paths import RESULTS_DIR, sweep_folder
 from roughnav.plotting import save_figure, use_style
 from roughnav.replay import flat_episode
 from roughnav.results import save_table, write_metrics
@@ -375,7 +375,12 @@ Markdown(figures.agreement_caption(agreement))
 # values only.
 
 # %%
-merged = sweep_merge.load_merged("dqn_object_search", profile, "gamma", hint=True)
+merged, left_out = analysis.current_points(
+    sweep_merge.load_merged("dqn_object_search", profile, "gamma", hint=True),
+    sweep_folder("dqn_object_search", profile, "gamma"), "gamma", config.to_dict(),
+)  # fmt: skip
+if left_out:
+    display(Markdown(left_out))
 gamma_seeds = None
 if merged is not None:
     fig = figures.plot_gamma_sweep(merged)
@@ -402,7 +407,12 @@ measured.update(analysis.gamma_measurements(merged))
 
 # %%
 for sweep_name, field in analysis.FIELD_SWEEPS.items():
-    reading_merged = sweep_merge.load_merged("dqn_object_search", profile, sweep_name, hint=True)
+    reading_merged, left_out = analysis.current_points(
+        sweep_merge.load_merged("dqn_object_search", profile, sweep_name, hint=True),
+        sweep_folder("dqn_object_search", profile, sweep_name), field, config.to_dict(),
+    )  # fmt: skip
+    if left_out:
+        display(Markdown(left_out))
     if reading_merged is None:
         continue
     reading_table = analysis.sweep_table(reading_merged, field)

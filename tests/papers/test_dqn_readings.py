@@ -229,3 +229,25 @@ def test_a_saved_run_from_another_setup_is_not_judged_as_this_one():
     assert analysis.setup_mismatch(older) == ["step_limit", "reward_scale"]
     assert analysis.setup_mismatch({**paper, "control_dt": 0.2}) == ["control_dt"]
     assert analysis.setup_mismatch({**paper, "seeds": [0]}) == []  # not the paper's setup
+
+
+def test_sweep_points_made_under_another_setup_are_left_out(tmp_path):
+    import json
+
+    from roughnav.papers.dqn_object_search import analysis
+
+    config = DqnObjectSearchConfig().for_profile("quick").to_dict()
+    folder = tmp_path / "gamma"
+    points = [{"name": f"gamma={g}", "parameters": {"gamma": g}} for g in (0.9, 0.99)]
+    folder.mkdir()
+    (folder / "sweep.json").write_text(json.dumps({"points": points}))
+    for g, params in ((0.9, {**config, "gamma": 0.9, "step_limit": "episode"}),
+                      (0.99, {**config, "gamma": 0.99, "seeds": [5]})):  # fmt: skip
+        (folder / f"gamma={g}").mkdir()
+        record = {"status": "complete", "parameters": json.loads(json.dumps(params, default=list))}
+        (folder / f"gamma={g}" / "run.json").write_text(json.dumps(record))
+    merged = pd.DataFrame({"gamma": [0.9, 0.99], "metric": ["m", "m"], "value": [1.0, 2.0]})
+    kept, text = analysis.current_points(merged, folder, "gamma", config)
+    assert kept["gamma"].tolist() == [0.99]  # another seed list is not another setup
+    assert "`0.9`" in text and "`step_limit`" in text
+    assert analysis.current_points(None, folder, "gamma", config) == (None, "")

@@ -9,9 +9,11 @@ the sentences and the "What we found" paragraphs the notebook assembles from the
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -30,6 +32,7 @@ from roughnav.evaluation import (
 )
 from roughnav.papers.dqn_object_search.config import AGENTS, DqnObjectSearchConfig
 from roughnav.papers.dqn_object_search.evaluate import RunData
+from roughnav.records import read_record
 from roughnav.verdicts import Claim, Row
 
 PAPER_TRAINING_HOURS = 15.0
@@ -245,6 +248,34 @@ def setup_mismatch(values: Mapping[str, Any]) -> list[str]:
     ]
 
 
+def current_points(
+    merged: pd.DataFrame | None, folder: Path, field: str, reference: Mapping[str, Any]
+) -> tuple[pd.DataFrame | None, str]:
+    """The rows of a merged one-field sweep (in ``folder``) whose points were made under the
+    setup of ``reference`` (the config the notebook runs), the swept ``field`` and the
+    fields of :data:`NOT_SETUP` aside; and a sentence naming the points left out (with the
+    fields they differ in), "" where none is. None where no point is current."""
+    if merged is None:
+        return None, ""
+    ref = json.loads(json.dumps(dict(reference), default=list))
+    stale: dict[Any, list[str]] = {}
+    for point in json.loads((folder / "sweep.json").read_text())["points"]:
+        params = (read_record(folder / point["name"]) or {}).get("parameters", {})
+        diff = [n for n in ref if n not in NOT_SETUP and n != field and params.get(n) != ref[n]]
+        if diff:
+            stale[point["parameters"][field]] = diff
+    if not stale:
+        return merged, ""
+    kept = merged[~merged[field].isin(list(stale))]
+    fields = sorted({n for d in stale.values() for n in d})
+    text = (
+        f"Left out of the `{folder.name}` sweep: the points {', '.join(f'`{v}`' for v in stale)}, "
+        f"made under another setup (they lack or differ in {', '.join(f'`{n}`' for n in fields)}); "
+        f"run the sweep again (`roughnav sweep dqn_object_search --name {folder.name}`)."
+    )
+    return (kept if len(kept) else None), text
+
+
 def test_measurements(data: RunData) -> dict[str, Measurement]:
     """The Table 3 metrics: ``goals_per_100_<agent>`` (targets per 100 test episodes) and
     ``collision_rate_<agent>``, each a two-level bootstrap over seeds and test units, and
@@ -383,8 +414,8 @@ def gamma_measurements(merged: pd.DataFrame | None, best: float = 0.99) -> dict[
     or any other γ."""
     metrics = [f"gamma099_margin_{a}" for a in AGENTS]
     if merged is None:
-        why = "the gamma sweep has not been run at this profile (roughnav sweep dqn_object_search"
-        return {m: Measurement(None, f"{why} --name gamma)") for m in metrics}
+        why = "the gamma sweep has not been run at this profile and setup (roughnav sweep"
+        return {m: Measurement(None, f"{why} dqn_object_search --name gamma)") for m in metrics}
     table = gamma_per_seed(merged).dropna(subset=["late_reward"])
     out = {}
     for metric, agent in zip(metrics, AGENTS, strict=True):
