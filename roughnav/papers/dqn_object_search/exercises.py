@@ -22,10 +22,12 @@ def package_target(
     q_target_next: np.ndarray,
     gamma: float,
 ) -> np.ndarray:
-    """The TD target the package's learner computes (DQN or Double DQN) for these Q-values."""
+    """The TD target the package's learner computes (DQN or Double DQN) for these Q-values,
+    on the rewards as they are (reward scale 1)."""
     fake = SimpleNamespace(
         q_net=lambda _: th.as_tensor(q_online_next),
         q_net_target=lambda _: th.as_tensor(q_target_next),
+        reward_scale=1.0,
     )
     cls = DoubleDQN if double else TdLoggingDQN
     fake.next_state_values = lambda obs: cls.next_state_values(fake, obs)
