@@ -50,7 +50,7 @@ from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.envs import object_search as search
 from roughnav.evaluation import interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
-from roughnav.papers.dqn_object_search import analysis, evaluate, figures, oracle, train
+from roughnav.papers.dqn_object_search import analysis, evaluate, figures, oracle, sweeps, train
 from roughnav.papers.dqn_object_search.config import AGENTS, reading_of
 from roughnav.paths import RESULTS_DIR, sweep_folder
 from roughnav.plotting import save_figure, use_style
@@ -375,7 +375,7 @@ Markdown(figures.agreement_caption(agreement))
 # values only.
 
 # %%
-merged, left_out = analysis.current_points(
+merged, left_out = sweeps.current_points(
     sweep_merge.load_merged("dqn_object_search", profile, "gamma", hint=True),
     sweep_folder("dqn_object_search", profile, "gamma"), "gamma", config.to_dict(),
 )  # fmt: skip
@@ -406,8 +406,8 @@ measured.update(analysis.gamma_measurements(merged))
 # the paper's sentence, the reward scale on validation seeds (section 2).
 
 # %%
-for sweep_name, field in analysis.FIELD_SWEEPS.items():
-    reading_merged, left_out = analysis.current_points(
+for sweep_name, field in sweeps.FIELD_SWEEPS.items():
+    reading_merged, left_out = sweeps.current_points(
         sweep_merge.load_merged("dqn_object_search", profile, sweep_name, hint=True),
         sweep_folder("dqn_object_search", profile, sweep_name), field, config.to_dict(),
     )  # fmt: skip
@@ -415,12 +415,12 @@ for sweep_name, field in analysis.FIELD_SWEEPS.items():
         display(Markdown(left_out))
     if reading_merged is None:
         continue
-    reading_table = analysis.sweep_table(reading_merged, field)
+    reading_table = sweeps.sweep_table(reading_merged, field)
     save_table(reading_table, out, f"{sweep_name}_sweep")
     display(
         reading_table.round({c: 1 for c in reading_table.columns if "goals" in c or "return" in c})
     )
-    display(Markdown(analysis.field_sweep_sentence(reading_table, field, getattr(config, field))))
+    display(Markdown(sweeps.field_sweep_sentence(reading_table, field, getattr(config, field))))
 
 # %% [markdown]
 # ## 7. The paper against ours
@@ -436,7 +436,7 @@ runs = [("", measured, deviations)]
 evidence = {"": analysis.Evidence(analysis.claims_per_seed(run), config.to_dict(), gamma_seeds)}
 saved = RESULTS_DIR / "dqn_object_search" / "paper"
 paper_run = None if profile == "paper" else evaluate.load_saved_run(saved)
-stale = [] if paper_run is None else analysis.setup_mismatch(paper_run.parameters)
+stale = [] if paper_run is None else sweeps.setup_mismatch(paper_run.parameters)
 if stale:
     display(Markdown(
         f"The paper profile's saved run (`{saved.relative_to(RESULTS_DIR.parent)}`) was made with "

@@ -221,20 +221,20 @@ def test_time_outs_and_reward_scale_reach_the_learner(tmp_path, terminal, scale)
 
 
 def test_a_saved_run_from_another_setup_is_not_judged_as_this_one():
-    from roughnav.papers.dqn_object_search import analysis
+    from roughnav.papers.dqn_object_search import sweeps
 
     paper = DqnObjectSearchConfig().for_profile("paper").to_dict()
-    assert analysis.setup_mismatch(paper) == []
+    assert sweeps.setup_mismatch(paper) == []
     older = {k: v for k, v in paper.items() if k not in ("step_limit", "reward_scale")}
-    assert analysis.setup_mismatch(older) == ["step_limit", "reward_scale"]
-    assert analysis.setup_mismatch({**paper, "control_dt": 0.2}) == ["control_dt"]
-    assert analysis.setup_mismatch({**paper, "seeds": [0]}) == []  # not the paper's setup
+    assert sweeps.setup_mismatch(older) == ["step_limit", "reward_scale"]
+    assert sweeps.setup_mismatch({**paper, "control_dt": 0.2}) == ["control_dt"]
+    assert sweeps.setup_mismatch({**paper, "seeds": [0]}) == []  # not the paper's setup
 
 
 def test_sweep_points_made_under_another_setup_are_left_out(tmp_path):
     import json
 
-    from roughnav.papers.dqn_object_search import analysis
+    from roughnav.papers.dqn_object_search import sweeps
 
     config = DqnObjectSearchConfig().for_profile("quick").to_dict()
     folder = tmp_path / "gamma"
@@ -247,7 +247,7 @@ def test_sweep_points_made_under_another_setup_are_left_out(tmp_path):
         record = {"status": "complete", "parameters": json.loads(json.dumps(params, default=list))}
         (folder / f"gamma={g}" / "run.json").write_text(json.dumps(record))
     merged = pd.DataFrame({"gamma": [0.9, 0.99], "metric": ["m", "m"], "value": [1.0, 2.0]})
-    kept, text = analysis.current_points(merged, folder, "gamma", config)
+    kept, text = sweeps.current_points(merged, folder, "gamma", config)
     assert kept["gamma"].tolist() == [0.99]  # another seed list is not another setup
     assert "`0.9`" in text and "`step_limit`" in text
-    assert analysis.current_points(None, folder, "gamma", config) == (None, "")
+    assert sweeps.current_points(None, folder, "gamma", config) == (None, "")

@@ -9,11 +9,9 @@ the sentences and the "What we found" paragraphs the notebook assembles from the
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -30,9 +28,9 @@ from roughnav.evaluation import (
     two_level_bootstrap,
     two_level_difference,
 )
-from roughnav.papers.dqn_object_search.config import AGENTS, DqnObjectSearchConfig
+from roughnav.papers.dqn_object_search.config import AGENTS, NOT_SETUP, DqnObjectSearchConfig
 from roughnav.papers.dqn_object_search.evaluate import RunData
-from roughnav.records import read_record
+from roughnav.papers.dqn_object_search.sweeps import sweep_table
 from roughnav.verdicts import Claim, Row
 
 PAPER_TRAINING_HOURS = 15.0
@@ -156,62 +154,8 @@ def gamma_table(merged: pd.DataFrame) -> pd.DataFrame:
     return sweep_table(merged, "gamma")
 
 
-def sweep_table(merged: pd.DataFrame, field: str) -> pd.DataFrame:
-    """Per agent and value of the swept ``field`` of a merged sweep: final average training
-    return and test goals, IQM over seeds with the 95 % CI's ends (``<metric>_low``,
-    ``<metric>_high``) and the number of seeds."""
-    rows = []
-    scalar = merged[merged["metric"].isin(["final_avg_return", "test_goals_mean"])]
-    for (agent, value), g in scalar.groupby(["agent", field], sort=True):
-        row: dict[str, Any] = {"agent": agent, field: value}
-        for metric in ("final_avg_return", "test_goals_mean"):
-            est = interval_estimate(g.loc[g["metric"] == metric, "value"].to_numpy())
-            row[metric] = est.value
-            row[f"{metric}_low"], row[f"{metric}_high"] = est.low, est.high
-            row["seeds"] = est.n_runs
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-FIELD_SWEEPS = {
-    "learner": "reward_scale",
-    "readings": "step_limit",
-    "readings_spawn": "target_spawn",
-    "readings_reward": "reward_constants",
-}
-"""The one-field sweeps of notebooks/dqn_object_search.sweeps.yaml and the field each one
-varies, the others kept at the config's values."""
-
-
-def field_sweep_sentence(table: pd.DataFrame, field: str, adopted: Any) -> str:
-    """Which value of ``field`` gave DDQN the most test cans, beside the adopted one, from a
-    :func:`sweep_table` (IQM over seeds, 95 % CI)."""
-    part = table[table["agent"] == "ddqn"].set_index(field)
-    if part.empty:
-        return f"No DDQN point in the {field} sweep."
-
-    def cell(v: Any) -> str:
-        r = part.loc[v]
-        return (f"{r['test_goals_mean']:.1f} [{r['test_goals_mean_low']:.1f}, "
-                f"{r['test_goals_mean_high']:.1f}]")  # fmt: skip
-
-    best = part["test_goals_mean"].idxmax()
-    text = f"DDQN's test cans per 100 episodes by `{field}`: " + "; ".join(
-        f"`{v}` {cell(v)}" for v in part.index
-    )
-    text += f" (IQM over {int(part['seeds'].max())} seeds, 95 % bootstrap CI over seeds)."
-    if adopted in part.index and best != adopted:
-        text += f" The most is at `{best}`, not at the adopted `{adopted}`."
-    elif adopted in part.index:
-        text += f" The adopted `{adopted}` gives the most."
-    return text
-
-
 # -- the claims' measurements: one estimate per rule metric of papers/dqn_object_search.yaml ---
 
-NOT_SETUP = ("seeds", "device", "detector_views", "oracle_episodes")
-"""Config fields that are not the paper's setup (it trains one agent of each kind; the views
-check our own detector), so a profile that changes them deviates from nothing it states."""
 REPS = 2000
 """Bootstrap resamples of every CI made here."""
 
@@ -234,46 +178,6 @@ def profile_deviations(values: Mapping[str, Any]) -> list[str]:
         for name in paper
         if name not in NOT_SETUP and name in values and values[name] != paper[name]
     ]
-
-
-def setup_mismatch(values: Mapping[str, Any]) -> list[str]:
-    """The setup fields of the ``paper`` profile that a saved run's config ``values`` lacks
-    or sets otherwise: a run made before a field existed, or under another reading, is not
-    a measurement of this setup."""
-    paper = DqnObjectSearchConfig().for_profile("paper").to_dict()
-    return [
-        name
-        for name in paper
-        if name not in NOT_SETUP and (name not in values or values[name] != paper[name])
-    ]
-
-
-def current_points(
-    merged: pd.DataFrame | None, folder: Path, field: str, reference: Mapping[str, Any]
-) -> tuple[pd.DataFrame | None, str]:
-    """The rows of a merged one-field sweep (in ``folder``) whose points were made under the
-    setup of ``reference`` (the config the notebook runs), the swept ``field`` and the
-    fields of :data:`NOT_SETUP` aside; and a sentence naming the points left out (with the
-    fields they differ in), "" where none is. None where no point is current."""
-    if merged is None:
-        return None, ""
-    ref = json.loads(json.dumps(dict(reference), default=list))
-    stale: dict[Any, list[str]] = {}
-    for point in json.loads((folder / "sweep.json").read_text())["points"]:
-        params = (read_record(folder / point["name"]) or {}).get("parameters", {})
-        diff = [n for n in ref if n not in NOT_SETUP and n != field and params.get(n) != ref[n]]
-        if diff:
-            stale[point["parameters"][field]] = diff
-    if not stale:
-        return merged, ""
-    kept = merged[~merged[field].isin(list(stale))]
-    fields = sorted({n for d in stale.values() for n in d})
-    text = (
-        f"Left out of the `{folder.name}` sweep: the points {', '.join(f'`{v}`' for v in stale)}, "
-        f"made under another setup (they lack or differ in {', '.join(f'`{n}`' for n in fields)}); "
-        f"run the sweep again (`roughnav sweep dqn_object_search --name {folder.name}`)."
-    )
-    return (kept if len(kept) else None), text
 
 
 def test_measurements(data: RunData) -> dict[str, Measurement]:

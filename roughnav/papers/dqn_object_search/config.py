@@ -39,6 +39,11 @@ REWARDS = ("paper", "robotis1", "robotis4")
 checks the same; repeated here because this module must not import the env)."""
 
 
+NOT_SETUP = ("seeds", "device", "detector_views", "oracle_episodes")
+"""Config fields that are not the paper's setup (it trains one agent of each kind; the views
+check our own detector), so a profile that changes them deviates from nothing it states."""
+
+
 @dataclass(frozen=True)
 class DqnObjectSearchConfig(PaperConfig):
     """DQN vs Double DQN searching for and reaching a target object (Lee & Yusuf 2022)."""
@@ -242,6 +247,7 @@ class OracleParams(TrainParams):
 def reading_of(values: Any) -> SearchReading:
     """The :class:`~roughnav.envs.object_search.SearchReading` of a config or params object
     (anything with the five reading fields)."""
+    # the env pulls in PyBullet, and this module stays light (the registry imports it)
     from roughnav.envs.object_search import SearchReading
 
     return SearchReading(

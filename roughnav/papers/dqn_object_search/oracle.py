@@ -29,6 +29,7 @@ import roughnav  # noqa: F401  (registers the envs)
 from roughnav.envs.object_search import YAW_RATES, ObjectSearchEnv, SearchReading
 from roughnav.experiment import Progress, RunSpec
 from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, OracleParams
+from roughnav.papers.dqn_object_search.train import make_env
 from roughnav.sim.sensors import wrap_angle
 
 KNOWLEDGE = ("perfect", "detector")
@@ -104,8 +105,6 @@ def run_searcher(
 ) -> pd.DataFrame:
     """``episodes`` episodes of the ghost robot under ``reading``: one row each with the cans
     reached, the steps taken and how it ended (``timeout`` or ``cap``)."""
-    from roughnav.papers.dqn_object_search.train import make_env
-
     env = make_env(detector_noise, reading=reading, solid=False)
     base: ObjectSearchEnv = env.unwrapped  # type: ignore[assignment]
     searcher = ScriptedSearcher(knowledge)
