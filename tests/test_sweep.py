@@ -429,11 +429,13 @@ def test_a_book_notebook_sweeps_at_smoke_and_its_figure_reads_the_merge(tmp_path
         for p in points.iterdir()
         if (p / "run.json").exists()
     }
+    # every point adopts the profile's two oracle-ceiling runs (they depend on neither gamma
+    # nor the training seed); the point equal to the profile also its two agents
     assert reused == {
-        "gamma=0.9,seed=0": 0,
-        "gamma=0.9,seed=1": 0,
-        "gamma=0.99,seed=0": 2,
-        "gamma=0.99,seed=1": 0,
+        "gamma=0.9,seed=0": 2,
+        "gamma=0.9,seed=1": 2,
+        "gamma=0.99,seed=0": 4,
+        "gamma=0.99,seed=1": 2,
     }
     base = tmp_path / "dqn_object_search/smoke/agents/ddqn/seed0/train.json"
     adopted = points / "gamma=0.99,seed=0/agents/ddqn/seed0/train.json"

@@ -13,7 +13,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -381,8 +381,9 @@ class ObjectSearchEnv(FlatNavEnv):
     centre within 0.2 m, not in a colliding step) sets ``is_success``, counts
     ``goals_reached`` and respawns the can; it does not end the episode. Truncated after
     100 steps (Sec. 4): from the episode start under the default reading, from the last can
-    reached under ``SearchReading(step_limit="target")`` (the env truncates then itself;
-    make it with ``max_episode_steps=reading.max_episode_steps``). ``info`` also has
+    reached under ``SearchReading(step_limit="target")`` (then wrap it in :class:`AttemptLimit`
+    and make it with ``max_episode_steps=reading.max_episode_steps``, as the paper's
+    ``make_env`` does). ``info`` also has
     ``distance`` (m, to the can), ``confidence``, ``assumed_goal``, ``event``
     (``"assumed"``, ``"discarded"`` or ``""``), ``target``, ``pose`` and ``attempt_steps``
     (steps since the episode start or the last can reached).
@@ -559,15 +560,25 @@ class ObjectSearchEnv(FlatNavEnv):
             near=self.solid and clearance + self.robot.radius < NEAR_OBSTACLE_RANGE,
         )
         info = {"is_success": reached, "collision": collided, **self._info(state, event)}
+        info["attempt_steps"] = self._attempt_steps
         return terms, collided, info
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        obs, reward, terminated, truncated, info = super().step(action)
-        # under the ``target`` step limit the env ends an attempt that ran out of steps itself
-        # (the time limit it is made with is only the cap, :data:`TARGET_CAP`)
-        out_of_steps = self.reading.step_limit == "target" and self._attempt_steps >= EPISODE_STEPS
-        info["attempt_steps"] = self._attempt_steps
-        return obs, reward, terminated, truncated or (out_of_steps and not terminated), info
+
+class AttemptLimit(gym.Wrapper):
+    """The ``target`` step limit of :class:`SearchReading`: truncate an episode whose current
+    can has not been reached within ``limit`` steps (``info["attempt_steps"]``, which the env
+    restarts at every can reached). A wrapper, as gymnasium's ``TimeLimit`` is, so that every
+    env keeps the one ``step`` of :class:`~roughnav.envs.base.NavEnv`; ``make_env`` of the
+    paper applies it (with the cap :data:`TARGET_CAP` as the time limit)."""
+
+    def __init__(self, env: gym.Env, limit: int = EPISODE_STEPS) -> None:
+        super().__init__(env)
+        self.limit = int(limit)
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        out_of_steps = info["attempt_steps"] >= self.limit and not terminated
+        return obs, reward, terminated, truncated or out_of_steps, info
 
     def place(
         self, pose: tuple[float, float, float], target: tuple[float, float] | None = None

@@ -22,7 +22,7 @@ from roughnav.agents.dqn import DoubleDQN, TdLoggingDQN
 from roughnav.agents.training import EpisodeLogger, finish_run
 from roughnav.config import ParameterError
 from roughnav.devices import resolve_device
-from roughnav.envs.object_search import CAMERA_MOUNT, SearchReading
+from roughnav.envs.object_search import CAMERA_MOUNT, AttemptLimit, SearchReading
 from roughnav.experiment import Progress, RunSpec
 from roughnav.papers.dqn_object_search.config import (
     AGENTS,
@@ -62,8 +62,9 @@ def make_env(
     else:
         raise ValueError(f"detector: unknown {detector!r}; allowed: {', '.join(DETECTORS)}")
     reading = reading or SearchReading()
-    return gym.make(ENV_ID, detector=factory, reading=reading, solid=solid,
-                    max_episode_steps=reading.max_episode_steps)  # fmt: skip
+    env = gym.make(ENV_ID, detector=factory, reading=reading, solid=solid,
+                   max_episode_steps=reading.max_episode_steps)  # fmt: skip
+    return AttemptLimit(env) if reading.step_limit == "target" else env
 
 
 def agent_class(agent: str) -> type[TdLoggingDQN]:
