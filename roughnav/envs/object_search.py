@@ -563,23 +563,6 @@ class ObjectSearchEnv(FlatNavEnv):
         info["attempt_steps"] = self._attempt_steps
         return terms, collided, info
 
-
-class AttemptLimit(gym.Wrapper):
-    """The ``target`` step limit of :class:`SearchReading`: truncate an episode whose current
-    can has not been reached within ``limit`` steps (``info["attempt_steps"]``, which the env
-    restarts at every can reached). A wrapper, as gymnasium's ``TimeLimit`` is, so that every
-    env keeps the one ``step`` of :class:`~roughnav.envs.base.NavEnv`; ``make_env`` of the
-    paper applies it (with the cap :data:`TARGET_CAP` as the time limit)."""
-
-    def __init__(self, env: gym.Env, limit: int = EPISODE_STEPS) -> None:
-        super().__init__(env)
-        self.limit = int(limit)
-
-    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        out_of_steps = info["attempt_steps"] >= self.limit and not terminated
-        return obs, reward, terminated, truncated or out_of_steps, info
-
     def place(
         self, pose: tuple[float, float, float], target: tuple[float, float] | None = None
     ) -> np.ndarray:
@@ -643,3 +626,20 @@ class AttemptLimit(gym.Wrapper):
             "target": (float(self.goal[0]), float(self.goal[1])),
             "pose": (state.x, state.y, state.yaw),
         }
+
+
+class AttemptLimit(gym.Wrapper):
+    """The ``target`` step limit of :class:`SearchReading`: truncate an episode whose current
+    can has not been reached within ``limit`` steps (``info["attempt_steps"]``, which the env
+    restarts at every can reached). A wrapper, as gymnasium's ``TimeLimit`` is, so that every
+    env keeps the one ``step`` of :class:`~roughnav.envs.base.NavEnv`; ``make_env`` of the
+    paper applies it (with the cap :data:`TARGET_CAP` as the time limit)."""
+
+    def __init__(self, env: gym.Env, limit: int = EPISODE_STEPS) -> None:
+        super().__init__(env)
+        self.limit = int(limit)
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        out_of_steps = info["attempt_steps"] >= self.limit and not terminated
+        return obs, reward, terminated, truncated or out_of_steps, info
