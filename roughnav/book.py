@@ -33,11 +33,9 @@ from roughnav.paths import REPO_ROOT, RESULTS_DIR
 from roughnav.records import read_record
 from roughnav.verdicts import VOCABULARY
 
-PLANNED = {
-    "hindsight_goal_conditioned": "Manderson et al.: self-supervised, goal-conditioned "
-    "policies by hindsight relabelling (issue #20)",
-}
-"""Papers of the workbook that have no notebook yet, by the id they will have."""
+PLANNED: dict[str, str] = {}
+"""Papers of the workbook that have no notebook yet, by the id they will have (none: all
+five papers have theirs)."""
 BUILD_DIR = REPO_ROOT / "build" / "book"
 """Where ``make book`` writes the site (git ignores build/)."""
 INDEX = "README.md"

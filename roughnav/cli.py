@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import inspect
 import json
 import sys
 import time
@@ -161,6 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--episodes", type=int, default=100, help="episodes (or targets) per agent")
     ev.add_argument("--seed", type=int, default=12345, help="evaluation seed")
     ev.add_argument("--agent", default=None, help="which agent (paper-specific; default first)")
+    ev.add_argument(
+        "--waypoints", type=int, default=None, help="waypoints per run (hindsight_goal_conditioned)"
+    )
     ev.add_argument("--json", action="store_true", help="print the metrics as JSON")
 
     bench = sub.add_parser("bench", help="env steps/s against the floor of their primitives")
@@ -311,14 +315,24 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         if env is not None:
             raise ParameterError("env", "give --env or --size with --traversability, not both")
         env = f"{args.size}_{round(args.traversability * 100)}"
-    if env is None:
-        raise ParameterError("env", "required (or --size with --traversability)")
     if paper.evaluator is None:
         with_eval = [p.paper_id for p in registry.REGISTRY.values() if p.evaluator]
         raise ParameterError("paper", f"{args.paper} has no evaluator; allowed: {with_eval}")
     module, name = paper.evaluator.split(":")
     evaluate = getattr(importlib.import_module(module), name)
-    result = evaluate(args.profile, env, args.episodes, args.seed, args.agent)
+    takes = inspect.signature(evaluate).parameters
+    if env is None and takes["env"].default is inspect.Parameter.empty:
+        raise ParameterError("env", "required (or --size with --traversability)")
+    extra = {}
+    if args.waypoints is not None:
+        if "waypoints" not in takes:
+            raise ParameterError("waypoints", f"{args.paper} takes no --waypoints")
+        extra["waypoints"] = args.waypoints
+    if env is None:
+        result = evaluate(args.profile, episodes=args.episodes, seed=args.seed, agent=args.agent,
+                          **extra)  # fmt: skip
+    else:
+        result = evaluate(args.profile, env, args.episodes, args.seed, args.agent, **extra)
     if args.json:
         print(json.dumps(result, indent=2))
     else:

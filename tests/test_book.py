@@ -53,7 +53,8 @@ def _results(tmp_path: Path, verdict: str = "not reproduced") -> Path:
     return results
 
 
-def test_the_glance_rows_come_from_the_records_and_the_verdict_tables(tmp_path):
+def test_the_glance_rows_come_from_the_records_and_the_verdict_tables(tmp_path, monkeypatch):
+    monkeypatch.setattr(book, "PLANNED", {"future_paper": "A paper to come"})
     results = _results(tmp_path)
     rows = {(r.paper_id, r.profile): r for r in book.glance_rows(results)}
     row = rows[("ddpg_mapless", "quick")]
@@ -74,7 +75,7 @@ def test_the_glance_rows_come_from_the_records_and_the_verdict_tables(tmp_path):
     assert "700 s (11.7 min), 6 agents reused" in text
     assert "[notebook](ddpg_mapless/quick/ddpg_mapless.ipynb)" in text
     assert "no results yet: run `roughnav reproduce --papers td3_skid_steer`" in text
-    assert "hindsight_goal_conditioned" in text and "no notebook yet" in text
+    assert "future_paper" in text and "no notebook yet" in text
     # a changed verdict changes the page: nothing in it is typed
     other = book.index_markdown(_results(tmp_path / "b", verdict="inconclusive"))
     assert "**inconclusive**" in other and "**not reproduced**" not in other

@@ -1,0 +1,113 @@
+"""The off-road env: gymnasium's checker, determinism, its rewards and labels, waypoints."""
+
+from __future__ import annotations
+
+import inspect
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from roughnav.envs.offroad import ENV_ID, WAYPOINT_MARGIN, OffRoadNavEnv, SteeringOnly
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = OffRoadNavEnv(image_size=(64, 36), physics_hz=120.0)
+    yield e
+    e.close()
+
+
+def test_the_env_passes_gymnasiums_checker():
+    e = OffRoadNavEnv(physics_hz=120.0)
+    check_env(e, skip_render_check=True)
+    e.close()
+
+
+def test_it_is_registered_when_its_module_is_imported():
+    e = gym.make(ENV_ID, physics_hz=120.0)
+    assert e.spec.max_episode_steps == 300
+    assert isinstance(e.unwrapped, OffRoadNavEnv)
+    e.close()
+
+
+def test_same_seed_same_rollout(env):
+    def rollout():
+        obs, _ = env.reset(seed=11)
+        out = [obs["image"].copy()]
+        for k in range(6):
+            obs, r, *_, info = env.step([math.sin(k)])
+            out.append((r, info["rms"], info["x"], info["y"]))
+        return out
+
+    a, b = rollout(), rollout()
+    assert np.array_equal(a[0], b[0]) and a[1:] == b[1:]
+
+
+def test_reward_terms_sum_and_follow_the_measured_class(env):
+    env.reset(seed=3)
+    for _ in range(8):
+        _, reward, terminated, _, info = env.step([0.0])
+        assert reward == pytest.approx(info["reward_terrain"] + info["reward_waypoint"])
+        assert info["reward_terrain"] == -info["label"]
+        assert 0 <= info["label"] <= 3 and 0 <= info["true_class"] <= 3
+        assert info["label"] == 3 or not info["collision"]
+        if terminated:
+            break
+
+
+def test_the_frame_stack_shifts_newest_last(env):
+    obs, _ = env.reset(seed=5)
+    assert all(np.array_equal(obs["image"][0], f) for f in obs["image"])  # first frame repeated
+    nxt, *_ = env.step([1.0])
+    assert np.array_equal(nxt["image"][-2], obs["image"][-1])
+    assert obs["image"].shape == (4, 36, 64) and obs["image"].dtype == np.float32
+
+
+def test_the_goal_is_seen_in_the_body_frame_and_clipped(env):
+    env.reset(seed=7)
+    state = env.robot.state()
+    ahead = (state.x + 1.5 * math.cos(state.yaw), state.y + 1.5 * math.sin(state.yaw))
+    env.goal = ahead
+    assert env.goal_vector(state) == pytest.approx([0.5, 0.0], abs=1e-5)  # 1.5 m / 3 m
+    left = (state.x - 9.0 * math.sin(state.yaw), state.y + 9.0 * math.cos(state.yaw))
+    env.goal = left
+    assert env.goal_vector(state) == pytest.approx([0.0, 1.0], abs=1e-5)  # clipped to length 1
+
+
+def test_waypoints_are_drawn_inside_the_terrain_off_obstacles(env):
+    env.reset(seed=9)
+    rng = np.random.default_rng(0)
+    inner = 0.5 * env.size_m - WAYPOINT_MARGIN
+    for _ in range(200):
+        gx, gy = env._sample_goal(rng, 0.0, 0.0)
+        assert max(abs(gx), abs(gy)) < inner + 1e-9
+        assert env.terrain.class_at(gx, gy) != 3
+
+
+def test_steering_only_holds_the_throttle_and_clips():
+    m = SteeringOnly(0.5)
+    assert m.command([2.0]).tolist() == [0.5, 1.0]
+    assert m.normalise([-0.3]).tolist() == pytest.approx([-0.3])
+    with pytest.raises(ValueError, match="throttle"):
+        SteeringOnly(0.0)
+
+
+def test_bad_arguments_are_refused():
+    with pytest.raises(ValueError, match="physics_hz"):
+        OffRoadNavEnv(physics_hz=100.0)
+    with pytest.raises(ValueError, match="size_m"):
+        OffRoadNavEnv(size_m=4.0)
+
+
+def test_the_docstring_has_the_gymnasium_sections_and_a_row_per_observation():
+    # the env registers itself from its module, so it is not among roughnav.envs.PRESETS,
+    # whose docstrings tests/envs/test_docs.py checks; the same checks here
+    from test_docs import first_table, missing_sections, sections  # the checks of test_docs
+
+    doc = inspect.cleandoc(OffRoadNavEnv.__doc__)
+    assert not missing_sections(doc)
+    rows = first_table(sections(doc)["Observation Space"])
+    assert [r[0] for r in rows] == ["image", "goal"] and all(len(r) == 4 for r in rows)
