@@ -341,7 +341,7 @@ env.close()
 # %%
 claims = verdicts.claims(facts)
 measured = analysis.claim_estimates(drives, runs, accuracy)
-rows = analysis.judge_claims(claims, measured, used)
+rows = verdicts.assess_all(claims, measured, used)
 table = verdicts.verdict_table(rows)
 verdicts.save(table, out, "reported_vs_ours")
 verdicts.show(table)

@@ -440,6 +440,34 @@ def assess(
     return Row(claim, estimate, verdict, label, tuple(deviations), missing or "")
 
 
+def assess_all(
+    claims: Mapping[str, Claim],
+    measured: Mapping[str, Estimate | str],
+    deviations: Sequence[str] = (),
+    *,
+    label: str = "",
+    measured_only: bool = False,
+    exempt: Sequence[str] = (),
+) -> list[Row]:
+    """Every claim judged by its rule on ``measured[rule.metric]`` with the run's
+    ``deviations``, in claim order; a text there, or no entry, is why it is not tested (a
+    ``not_tested`` rule says its own reason). ``exempt`` names claims judged without the
+    run's deviations (a comparison of two policies on the same runs, say). With
+    ``measured_only`` (a further, labelled row set, e.g. another profile's run) only the
+    claims with an estimate get a row."""
+    rows = []
+    for claim in claims.values():
+        rule = claim.rule
+        got = measured.get(rule.metric, f"this notebook computes no {rule.metric}")
+        dev = () if claim.id in exempt else deviations
+        if isinstance(got, Estimate) and rule.testable:
+            rows.append(assess(claim, got, dev, label=label))
+        elif not measured_only:
+            missing = got if rule.testable else None
+            rows.append(assess(claim, None, dev if missing else (), label=label, missing=missing))
+    return rows
+
+
 def verdict_table(rows: Sequence[Row]) -> pd.DataFrame:
     """The ``reported_vs_ours`` table: one row per judged claim, the columns of
     :data:`COLUMNS`; numbers are kept at full precision (:func:`show` formats them)."""

@@ -22,13 +22,14 @@ from roughnav.verdicts import (
     Claim,
     Rule,
     assess,
+    assess_all,
     claim_rules,
     judge,
     recompute,
     verdict_table,
 )
 
-PAPERS = ("ddpg_mapless", "dqn_object_search", "td3_skid_steer")
+PAPERS = ("ddpg_mapless", "dqn_object_search", "td3_skid_steer", "hindsight_goal_conditioned")
 
 
 def ci(low: float, high: float) -> Estimate:
@@ -242,7 +243,8 @@ def test_every_rule_of_every_paper_can_pass_can_fail_and_can_be_inconclusive(pap
         if not r.testable:
             continue
         passing, failing = _outcomes(r)
-        assert judge(r, passing).verdict == REPRODUCED, cid
+        expected = REPRODUCED_WITH_DEVIATIONS if r.deviations else REPRODUCED
+        assert judge(r, passing).verdict == expected, cid
         assert judge(r, failing).verdict == NOT_REPRODUCED, cid
         wide = ci(min(passing.low, failing.low), max(passing.high, failing.high))
         assert judge(r, wide).verdict == INCONCLUSIVE, cid
@@ -352,3 +354,21 @@ def test_found_section_counts_the_verdicts_and_keeps_paragraphs_apart():
         "## What we found\n\nOf 5 judged rows: 1 reproduced with deviations, 1 not reproduced, "
         "1 inconclusive, 2 not tested.\n\nFirst.\n\nSecond.\n"
     )
+
+
+def test_assess_all_judges_every_claim_in_order_with_its_reason_or_its_deviations():
+    claims = {
+        "a": Claim("a", "A holds.", "Table 1", Rule("match", "ma", "A", 1.0, 0.05, "why")),
+        "b": Claim("b", "B holds.", "Table 1", Rule("match", "mb", "B", 1.0, 0.05, "why")),
+        "c": Claim("c", "C holds.", "Sec. 2", Rule("not_tested", not_tested="no simulator")),
+        "d": Claim("d", "D holds.", "Fig. 3", Rule("match", "md", "D", 1.0, 0.05, "why")),
+    }
+    measured = {"ma": ci(0.99, 1.01), "mb": "the run has no B", "md": ci(0.99, 1.01)}
+    rows = assess_all(claims, measured, ["a smaller budget"], exempt=("d",))
+    assert [r.claim.id for r in rows] == ["a", "b", "c", "d"]
+    got = [r.verdict.verdict for r in rows]
+    assert got == [REPRODUCED_WITH_DEVIATIONS, NOT_TESTED, NOT_TESTED, REPRODUCED]
+    assert rows[1].missing == "the run has no B" and rows[3].deviations == ()
+    labelled = assess_all(claims, measured, label="paper profile", measured_only=True)
+    assert [r.claim.id for r in labelled] == ["a", "d"]
+    assert all(r.label == "paper profile" for r in labelled)

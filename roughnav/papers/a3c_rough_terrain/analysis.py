@@ -20,7 +20,7 @@ from roughnav.papers.a3c_rough_terrain.config import (
 )
 from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
 from roughnav.papers.a3c_rough_terrain.train import VARIANT
-from roughnav.verdicts import Claim, Row, assess
+from roughnav.verdicts import Claim, Row, assess_all
 
 STANDING_DEVIATIONS = (
     "PyBullet heightfields and a Jaguar-sized 4x4 skid-steer under contact, not Gazebo's "
@@ -230,19 +230,7 @@ def judge_claims(
     """Every claim judged by its rule on ``measured[rule.metric]``; a text there is why it is
     not tested. The workbook's own bar (learning_beats_heuristic) carries no deviations: it
     compares two policies on the same terrains."""
-    rows = []
-    for claim in claims.values():
-        rule = claim.rule
-        if not rule.testable:
-            rows.append(assess(claim, None))
-            continue
-        got = measured.get(rule.metric, f"this notebook computes no {rule.metric}")
-        dev = () if claim.id == "learning_beats_heuristic" else used
-        if isinstance(got, Estimate):
-            rows.append(assess(claim, got, dev))
-        else:
-            rows.append(assess(claim, None, dev, missing=got))
-    return rows
+    return assess_all(claims, measured, used, exempt=("learning_beats_heuristic",))
 
 
 def likely_causes(

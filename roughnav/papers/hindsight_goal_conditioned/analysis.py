@@ -11,7 +11,7 @@ from roughnav.evaluation import Estimate, seed_groups, two_level_bootstrap, two_
 from roughnav.experiment import RunSpec
 from roughnav.papers.hindsight_goal_conditioned.config import CLASSES, HindsightConfig
 from roughnav.sim.terrain import TerrainClass
-from roughnav.verdicts import Claim, Row, assess
+from roughnav.verdicts import Row
 
 SEEN = {
     "smooth": "section 4",
@@ -166,25 +166,6 @@ def claim_estimates(
         seed_groups(by["hindsight"], "share"), seed_groups(by["final_goal"], "share")
     )
     return out
-
-
-def judge_claims(
-    claims: Mapping[str, Claim], measured: Mapping[str, Estimate | str], used: Sequence[str]
-) -> list[Row]:
-    """Every claim judged by its rule on ``measured[rule.metric]``; a text there is why it is
-    not tested."""
-    rows = []
-    for claim in claims.values():
-        rule = claim.rule
-        if not rule.testable:
-            rows.append(assess(claim, None))
-            continue
-        got = measured.get(rule.metric, f"this notebook computes no {rule.metric}")
-        if isinstance(got, Estimate):
-            rows.append(assess(claim, got, used))
-        else:
-            rows.append(assess(claim, None, used, missing=got))
-    return rows
 
 
 def deviations(config: HindsightConfig, paper: HindsightConfig) -> list[str]:

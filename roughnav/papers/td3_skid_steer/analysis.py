@@ -38,7 +38,7 @@ from roughnav.papers.td3_skid_steer.config import (
 )
 from roughnav.sim.robots import Husky, IcrKinematicModel, estimate_icr_parameters
 from roughnav.sim.world import World
-from roughnav.verdicts import NOT_REPRODUCED, Claim, Row, assess, found_paragraph
+from roughnav.verdicts import NOT_REPRODUCED, Claim, Row, assess_all, found_paragraph
 
 # -- the test table ------------------------------------------------------------------------
 
@@ -597,18 +597,8 @@ def judge_claims(
     """Every claim judged by its rule on ``measured[rule.metric]`` (:func:`claim_estimates`)
     with the run's ``deviations``; a text there, or no entry, is why it is not tested. With
     ``measured_only`` (a labelled row set, e.g. the paper profile's sweep) only the claims
-    with an estimate."""
-    rows = []
-    for claim in claims.values():
-        rule = claim.rule
-        got = measured.get(rule.metric, f"this notebook computes no {rule.metric}")
-        if isinstance(got, Estimate) and rule.testable:
-            rows.append(assess(claim, got, deviations, label=label))
-        elif not measured_only:
-            missing = None if not rule.testable else got
-            rows.append(assess(claim, None, deviations if missing else (), label=label,
-                               missing=missing))  # fmt: skip
-    return rows
+    with an estimate (:func:`roughnav.verdicts.assess_all`)."""
+    return assess_all(claims, measured, deviations, label=label, measured_only=measured_only)
 
 
 _Q_CELLS = "section 5 (Table I analogue), section 10's per-seed q_change table and the Figs. 6-8 "
