@@ -48,7 +48,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from roughnav import exercises, registry, verdicts
+from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.envs.offroad import THRESHOLDS, WINDOW
 from roughnav.experiment import AGENTS_DIR, run_all
 from roughnav.models.terrain import TerrainModel
@@ -106,7 +106,8 @@ config.table()
 #    minus `goal_weight` × distance. Far waypoints are seen at the 3 m clipping length of the
 #    goal input, their direction kept. It is fitted on the stage-1 planner's drives *and* the
 #    random ones (both recorded with poses, `goal_data="both"`): on the planner's drives,
-#    whose actions follow from the images, a goal adds little that the images do not say.
+#    whose actions follow much from the images, a goal tells less. The `goal_data` sweep
+#    compares the paper's planner-only data (section 7).
 # 6. **Random actions.** The paper does not say how its random actions are drawn. Ours —
 #    for the random driving, the random row of Table I and the planner's K candidates — keep
 #    the previous steering with probability 0.75 and else draw a new one uniformly (held
@@ -333,6 +334,21 @@ env.close()
 # each sample's own near future. Its row in section 6's table and its ranking in section 5
 # are the evidence; the claim `hindsight_beats_final_goal` below judges the difference.
 #
+# The `goal_data` sweep (`roughnav sweep hindsight_goal_conditioned --name goal_data`) fits
+# the goal models on the planner's drives only, as Sec. III-D has it, against this profile's
+# random and planner drives; read here when it has run at this profile (per point, the mean
+# over seeds of each seed's share of waypoints reached, and of its on-policy smooth share).
+
+# %%
+merged = sweep_merge.load_merged("hindsight_goal_conditioned", profile, "goal_data", hint=True)
+if merged is not None:
+    goal_data = merged.pivot_table(
+        index="goal_data", columns="metric", values="value"
+    ).reset_index()
+    save_table(goal_data, out, "goal_data_sweep")
+    display(goal_data)
+
+# %% [markdown]
 # ## 8. The paper against ours
 #
 # Every claim of `papers/hindsight_goal_conditioned.yaml`, judged by the rule it carried
