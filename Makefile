@@ -15,6 +15,8 @@ PAPERS ?=
 SEEDS ?=
 FORCE ?=
 PYTEST_ARGS ?=
+# pytest-xdist processes of `make test` (the notebooks share one; see tests/conftest.py)
+TEST_JOBS ?= 2
 # make sweep: PAPER=id and GRID='seed=0..1 gamma=0.9,0.99' or NAME= (a sweep of its sweep file)
 PAPER ?=
 GRID ?=
@@ -58,8 +60,10 @@ sweep: venv ## run PAPER's notebook over GRID (or sweep NAME of its sweep file),
 		$(if $(BACKEND),--backend $(BACKEND)) $(if $(ADDRESS),--address $(ADDRESS)) \
 		$(if $(JOBS),--jobs $(JOBS)) $(if $(FORCE),--force)
 
-test: venv ## unit tests and every notebook at the smoke profile
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+# pytest exits 5 when a selection holds no test (PYTEST_ARGS naming files without serial tests)
+test: venv ## unit tests and every notebook at the smoke profile (serial tests, then -n 2)
+	$(BIN)/python -m pytest -m serial $(PYTEST_ARGS) || [ $$? -eq 5 ]
+	$(BIN)/python -m pytest -m "not serial" -n $(TEST_JOBS) --dist loadgroup $(PYTEST_ARGS)
 
 book: venv ## the static HTML book from results/ into build/book/ (open build/book/index.html)
 	$(BIN)/roughnav book

@@ -117,6 +117,14 @@ config.table()
 #    LSTM, for a small fraction of the paper's ~22,000 episodes, at 60 Hz physics;
 #    `paper` trains 9 workers at 84 × 84 with a 256-unit LSTM at 240 Hz for 4.6M steps.
 #    The convolution layers keep the paper's filters and kernels at every profile.
+#    In a budget of 1 % of the paper's, `quick` also learns faster and trains less of the
+#    network: RMSprop at 7e-4 with an update every 20 steps (the paper's 1e-4 and 60 make
+#    60k steps into 1,000 small updates), and the depth and elevation branches left at their
+#    seeded random initialisation (`train_conv`): the LSTM and heads learn on fixed random
+#    terrain features. Pilots on validation terrains (outside the run records, so evidence
+#    for the choice and not results) trained the whole network at 7e-4 and 20 and reached
+#    no goal greedily; with the branches fixed, the same learner reached some. The `learner`
+#    sweep below shows the two on the notebook's own seeds.
 # 6. **Optimiser.** RMSprop with ε = 1e-5 (unstated in the paper; Mnih et al.'s 0.1 damps
 #    every step whose gradient RMS is below 0.1, and eq. 4's rewards are small); gradient
 #    norms clipped at 40 (unstated; common A3C practice).
@@ -327,6 +335,23 @@ print(
     f"3-D replay: {page.name} ({page.stat().st_size / 1e6:.1f} MB, {replay.commands} meshcat "
     f"commands), a static page that opens in any browser."
 )
+
+# %% [markdown]
+# ### Which part of the network to train: the learner sweep
+#
+# Deviation 5's `train_conv` on the notebook's own seeds and test terrains —
+# `roughnav sweep a3c_rough_terrain --name learner`: the same learner (RMSprop 7e-4, updates
+# every 20 steps, 60k steps) training the whole network as the paper does (`true`), or with the
+# depth and elevation branches fixed at their random initialisation (`false`, quick's). Each
+# point's test success per cell, the mean over its seeds.
+
+# %%
+merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "learner", hint=True)
+if merged is not None:
+    learner = analysis.sweep_table(merged, "train_conv")
+    save_table(learner, out, "learner_sweep")
+    display(learner)
+    print(analysis.learner_sentence(learner))
 
 # %% [markdown]
 # ### More training: the budget sweep

@@ -3,6 +3,12 @@
 # Every point executes the whole notebook at one training budget; the point at the profile's
 # own budget adopts the profile's trained agents.
 sweeps:
+  learner:
+    profile: quick
+    grid:
+      train_conv: [true, false]      # the paper's whole network trained, or quick's fixed branches
+    jobs: 1
+    cpus_per_point: 2
   budget:
     profile: quick
     grid:

@@ -612,7 +612,8 @@ def test_a_notebook_runs_in_its_folder_with_portable_paths_and_a_quiet_console(
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
                           capture_output=True, text=True, check=True).stdout.strip()  # fmt: skip
     stale = Path(tempfile.mkdtemp(prefix="roughnav-kernel-", suffix=f"-{dead}"))  # a killed run's
-    sockets = set(Path(tempfile.gettempdir()).glob("roughnav-kernel-*")) - {stale}
+    mine = f"roughnav-kernel-*-{os.getpid()}"  # not another pytest-xdist worker's kernels
+    sockets = set(Path(tempfile.gettempdir()).glob(mine))
     [outcome] = runner.reproduce([job], progress=False, command=["roughnav", "reproduce"])
     assert outcome.status == "done", outcome.error
     err = capfd.readouterr().err
@@ -626,7 +627,7 @@ def test_a_notebook_runs_in_its_folder_with_portable_paths_and_a_quiet_console(
     [injected] = [c for c in nb.cells if "injected-parameters" in c.metadata.get("tags", [])]
     assert 'out_dir = "."' in injected.source
     assert json.loads((job.out_dir / "metrics.json").read_text())["metrics"]["score"] == 5.0
-    assert set(Path(tempfile.gettempdir()).glob("roughnav-kernel-*")) <= sockets  # removed
+    assert set(Path(tempfile.gettempdir()).glob(mine)) <= sockets  # removed
     assert not stale.exists()
 
 

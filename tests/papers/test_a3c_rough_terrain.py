@@ -2,6 +2,7 @@
 Table I estimates on a hand-made table, the training curves' window, and the trainer's
 record on a tiny run."""
 
+import dataclasses
 import json
 import math
 import os
@@ -11,6 +12,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 from gymnasium.utils.env_checker import check_env
 
 from roughnav import registry
@@ -153,6 +155,18 @@ def test_a_tiny_training_run_writes_its_policy_and_log(tmp_path):
     assert len(table) == 1 and table["action_time_s"].iloc[0] > 0
 
 
+def test_with_train_conv_off_training_moves_all_but_the_conv_branches(tmp_path):
+    spec = train.run_specs(SMOKE, tmp_path)[0]
+    params = dataclasses.replace(spec.params, train_conv=False, t_max=5)
+    train.train(dataclasses.replace(spec, params=params), tmp_path, Progress())
+    trained = evaluate.load_policy("a3c", tmp_path / train.POLICY_FILE).model.state_dict()
+    torch.manual_seed(spec.seed)  # the learner seeds torch so before it builds the model
+    initial = train.TerrainA3CNet(**train.network_kwargs(params)).state_dict()
+    moved = {k for k in initial if not torch.equal(initial[k], trained[k])}
+    assert moved and not any(k.startswith(("depth.", "elevation.")) for k in moved)
+    assert {k.split(".")[0] for k in moved} >= {"orientation", "lstm", "actor", "critic"}
+
+
 def _cli(*args, env=None):
     return subprocess.run(
         [sys.executable, "-m", "roughnav", "evaluate", "a3c_rough_terrain", *args],
@@ -204,3 +218,21 @@ def test_the_stuck_claim_waits_for_an_agent_that_reaches_half_its_goals():
     assert est["success_100_90"].value == pytest.approx(0.25)
     assert isinstance(est["stuck_share_of_failures"], str)
     assert "under the 50%" in est["stuck_share_of_failures"]
+
+
+def test_the_learner_sentence_reads_both_points_of_the_sweep_table():
+    table = pd.DataFrame(
+        {
+            "train_conv": [True, True, False, False],
+            "policy": ["a3c", "heuristic", "a3c", "heuristic"],
+            "success_100_90": [0.05, 0.8, 0.7, 0.8],
+            "seeds": [2, 2, 2, 2],
+        }
+    )
+    expected = (
+        "The agent's success on 100_90, the whole network trained: 0.05 (mean of 2 seeds); "
+        "the conv branches fixed: 0.70 (mean of 2 seeds)."
+    )
+    assert analysis.learner_sentence(table) == expected
+    table["train_conv"] = table["train_conv"].astype(str)  # as a merged CSV reads back
+    assert analysis.learner_sentence(table) == expected

@@ -35,6 +35,9 @@ BUDGET_FIELDS = (
     "depth_size",
     "elevation_cells",
     "lstm_size",
+    "train_conv",
+    "t_max",
+    "learning_rate",
     "physics_hz",
     "eval_episodes",
 )
@@ -57,6 +60,8 @@ def deviations(config: A3cRoughTerrainConfig, paper: A3cRoughTerrainConfig) -> l
 
 
 def _text(value: Any) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
     if isinstance(value, tuple):
         return f"{len(value)}" if value and isinstance(value[0], int) else str(value)
     return f"{value:,}" if isinstance(value, int) else f"{value:g}"
@@ -246,20 +251,25 @@ def likely_causes(
     budget against the paper's, and how the agent's test episodes end."""
     episodes = int(summary["episodes"].mean()) if len(summary) else 0
     trained = float(summary.filter(like="success (last").mean(axis=None)) if len(summary) else 0.0
-    heuristic = test[(test["policy"] == "heuristic") & (test["condition"] == "100_90")]
-    bar = float((heuristic["outcome"] == "success").mean()) if len(heuristic) else float("nan")
+
+    def rate(policy: str) -> float:
+        part = test[(test["policy"] == policy) & (test["condition"] == "100_90")]
+        return float((part["outcome"] == "success").mean()) if len(part) else float("nan")
+
+    bar, agent = rate("heuristic"), rate(VARIANT)
     ours = shares[shares["policy"] == _policy_name(VARIANT)]
     worst = ours.set_index("condition")[list(OUTCOMES[1:])].mean().idxmax() if len(ours) else ""
     progress = (
-        "the agent has not learned to navigate"
-        if trained < bar
+        "the agent learned less than the straight-to-goal heuristic knows"
+        if agent < bar
         else "the agent learned, but not to the paper's level"
     )
     budget = (
-        f"{progress}: its last training episodes reach {trained:.0%} of their goals (the "
-        f"straight-to-goal heuristic reaches {bar:.0%} of the 100 m², 90 % test goals); this "
-        f"profile trains {config.total_steps:,} env steps ({episodes:,} episodes per seed on "
-        f"average) against the paper's ~22,000 episodes (the paper profile's "
+        f"{progress}: it reaches {agent:.0%} of the 100 m², 90 % test goals (greedy) against "
+        f"the heuristic's {bar:.0%}, and its last training episodes, drawn from the stochastic "
+        f"policy, {trained:.0%} of theirs; this profile trains {config.total_steps:,} env "
+        f"steps ({episodes:,} episodes per seed on average) against the paper's ~22,000 "
+        f"episodes (the paper profile's "
         f"{paper.total_steps:,} steps), with a {config.lstm_size}-unit LSTM on "
         f"{config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
@@ -331,3 +341,19 @@ def sweep_table(merged: pd.DataFrame, grid: str) -> pd.DataFrame:
                               aggfunc="mean")  # fmt: skip
     seeds = merged.groupby([grid, "policy"])["seed"].nunique().rename("seeds")
     return mean.join(seeds).reset_index()
+
+
+def learner_sentence(table: pd.DataFrame, cell: str = "success_100_90") -> str:
+    """What the learner sweep's table shows, in one sentence: the agent's ``cell`` success with
+    the whole network trained and with the conv branches fixed."""
+    a3c = table[table["policy"] == VARIANT]
+    trained = a3c["train_conv"].astype(str).str.lower() == "true"  # a bool, or its CSV text
+    parts = [
+        f"{label}: {row[cell]:.2f} (mean of {int(row['seeds'])} seeds)"
+        for label, rows in (
+            ("the whole network trained", a3c[trained]),
+            ("the conv branches fixed", a3c[~trained]),
+        )
+        for _, row in rows.iterrows()
+    ]
+    return f"The agent's success on {cell.removeprefix('success_')}, " + "; ".join(parts) + "."

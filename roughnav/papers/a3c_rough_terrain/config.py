@@ -96,13 +96,36 @@ class A3cRoughTerrainConfig(PaperConfig):
         at_least=8,
         at_most=1024,
     )
-    t_max: int = param(60, "steps per update (or to a terminal state)", "Sec. III-C", at_least=1)
+    t_max: int = param(
+        60,
+        "steps per update (or to a terminal state)",
+        "Sec. III-C; quick 20 (stated as a deviation: three times the updates in a budget of "
+        "1 % of the paper's)",
+        budget=True,
+        at_least=1,
+    )
     gamma: float = param(0.99, "discount Gamma (eq. 2)", "Sec. III-C", above=0, below=1)
     entropy_coef: float = param(0.01, "entropy weight zeta (eq. 1)", "Sec. III-C", at_least=0)
     value_coef: float = param(
         0.5, "weight of the value loss (eq. 3) beside the policy loss", "unstated; Mnih", above=0
     )
-    learning_rate: float = param(1e-4, "RMSprop learning rate", "Sec. III-C", above=0, at_most=1)
+    learning_rate: float = param(
+        1e-4,
+        "RMSprop learning rate",
+        "Sec. III-C; quick 7e-4 (stated as a deviation, with t_max 20: at the paper's 1e-4 and "
+        "60, 60k steps are 1,000 updates and move no weight far from its initialisation)",
+        budget=True,
+        above=0,
+        at_most=1,
+    )
+    train_conv: bool = param(
+        True,
+        "whether the learner trains the depth and elevation conv branches (False: they stay "
+        "at their seeded random initialisation, fixed random features)",
+        "Sec. III-B trains the whole network; quick False (stated as a deviation: the "
+        "branches' features, moved by every update, swamp the goal bearing in 60k steps)",
+        budget=True,
+    )
     rms_alpha: float = param(
         0.99, "RMSprop's decay of its squared-gradient average", "unstated; Mnih", above=0, below=1
     )
@@ -169,6 +192,9 @@ class A3cRoughTerrainConfig(PaperConfig):
             "depth_size": 32,
             "elevation_cells": 48,
             "lstm_size": 128,
+            "t_max": 20,
+            "learning_rate": 7e-4,
+            "train_conv": False,
             "physics_hz": 60.0,
             "eval_episodes": 20,
         },
@@ -192,6 +218,7 @@ class A3cRoughTerrainParams(TrainParams):
     depth_size: int
     elevation_cells: int
     lstm_size: int
+    train_conv: bool
     t_max: int
     gamma: float
     entropy_coef: float

@@ -55,6 +55,10 @@ class TerrainA3CNet(nn.Module):
         elevation_size: side of the square elevation map (84).
         lstm_size: the LSTM's hidden size (unstated; ours).
         filters: the conv filters of both branches (32, 32, 64, 64).
+        train_conv: whether the learner trains the depth and elevation branches; ``False``
+            keeps them at their (seeded) random initialisation, fixed random features: the
+            gradient then reaches only the orientation layer, the merge layer, the LSTM and
+            the heads (the paper trains them all).
     """
 
     def __init__(
@@ -63,11 +67,15 @@ class TerrainA3CNet(nn.Module):
         elevation_size: int = 84,
         lstm_size: int = 256,
         filters: tuple[int, ...] = (32, 32, 64, 64),
+        train_conv: bool = True,
     ) -> None:
         super().__init__()
         self.depth_size, self.elevation_size, self.lstm_size = depth_size, elevation_size, lstm_size
         self.depth = conv_stack(1, filters, (5, 4, 3, 3), (2, 2, 1, 1))
         self.elevation = conv_stack(1, filters, (7, 6, 5, 4), (2, 2, 1, 1))
+        self.train_conv = train_conv
+        for p in (*self.depth.parameters(), *self.elevation.parameters()):
+            p.requires_grad_(train_conv)
         with torch.no_grad():
             d = _probe(self.depth, depth_size, "depth_size")
             e = _probe(self.elevation, elevation_size, "elevation_size")

@@ -69,6 +69,7 @@ def run_params(config: A3cRoughTerrainConfig) -> A3cRoughTerrainParams:
         depth_size=config.depth_size,
         elevation_cells=config.elevation_cells,
         lstm_size=config.lstm_size,
+        train_conv=config.train_conv,
         t_max=config.t_max,
         gamma=config.gamma,
         entropy_coef=config.entropy_coef,
@@ -126,6 +127,7 @@ def network_kwargs(p: A3cRoughTerrainParams) -> dict[str, Any]:
         "depth_size": p.depth_size,
         "elevation_size": p.elevation_cells,
         "lstm_size": p.lstm_size,
+        "train_conv": p.train_conv,
     }
 
 
