@@ -93,7 +93,13 @@ config.table()
 #    about its window mean (the lateral and longitudinal ones are shaken by steering and
 #    throttle, not by the ground). The paper gives no thresholds: ours are the middles between
 #    the classes' median RMS on validation terrains (section 1). The buggy's driven wheels get
-#    20 N m each, not `CarLike`'s default 8, with which it stalls in rough patches.
+#    20 N m each, not `CarLike`'s default 8, with which it stalls in rough patches. Even so it
+#    sometimes wedges itself in a rough patch and never gets out, and a buggy that does not
+#    move feels nothing: its IMU reads about zero, which the thresholds call smooth. So a
+#    **stall** — less than 0.15 m covered in 1 s — is labelled an obstacle and ends the
+#    episode, as a bump does, and Table I's collision column counts bumps and stalls
+#    (`roughnav.envs.offroad.STALL_M` records what we measured before the rule: stalled steps
+#    counted smooth, in the data and in the planner's own drives).
 # 4. **Waypoints.** Successive distances drawn from N(5.6 m, 2.6 m) — the paper's 28 ± 13 m
 #    divided by 5, so 8 waypoints fit on a 20 m terrain; a waypoint counts when the buggy is
 #    within 1 m of it (the paper: "a short distance").
@@ -224,8 +230,9 @@ plt.show()
 # ## 4. Table I analogue: terrain traversed on-policy and random
 #
 # Each seed's stage-1 planner and random steering on the same fresh test terrains, each drive
-# `test_steps` long unless a collision ends it; the share of its steps in each measured class,
-# the mean of per-seed means with a two-level bootstrap CI (seeds, then drives).
+# `test_steps` long (where an episode ends — a bump, a stall, the terrain's edge — the drive
+# goes on from a new terrain); the share of its steps in each measured class, the mean of
+# per-seed means with a two-level bootstrap CI (seeds, then drives).
 
 # %%
 drives = analysis.load_csv(specs["test"], train.DRIVES)
@@ -235,6 +242,17 @@ display(t1)
 fig = figures.plot_table1(t1)
 save_figure(fig, out, "table1")
 plt.show()
+ends = drives.groupby("policy")[["stalls", "edge_ends", "flips", "steps"]].sum()
+obstacle_steps = (drives["collision"] * drives["steps"]).groupby(drives["policy"]).sum().round()
+print(
+    "Episode ends over all drives: "
+    + "; ".join(
+        f"{name}: {int(obstacle_steps[name] - r.stalls)} bumps, {int(r.stalls)} stalls, "
+        f"{int(r.edge_ends)} at the edge, {int(r.flips)} flips in {int(r.steps)} steps"
+        for name, r in ends.iterrows()
+    )
+    + "."
+)
 plan_ms = drives.loc[drives["policy"] == "on_policy", "plan_ms"].mean()
 print(
     f"Planning: {plan_ms:.1f} ms per step to score K = {config.k} sequences of "
@@ -290,7 +308,7 @@ display(ranking)
 # Each controller on the same runs — fresh terrains, 8 waypoints drawn in a chain from the
 # start — against a controller that steers straight at the waypoint and ignores the terrain.
 # A waypoint not reached within three times the steps its straight-line distance needs is
-# skipped; a collision ends the run.
+# skipped; a collision or a stall ends the run.
 
 # %%
 runs = analysis.load_csv(specs["test"], train.WAYPOINT_RUNS)

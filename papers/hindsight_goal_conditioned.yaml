@@ -66,7 +66,10 @@ claims:
     paper: "0.0018"
     rule:
       metric: collision_on_policy
-      measure: share of a test drive's steps ending in a bump, stage-1 planner
+      measure: >-
+        share of a test drive's steps measured as the obstacle class: a bump, or (since
+        session 16, when a stalled buggy's steps were found counted smooth) a stall, stage-1
+        planner
       comparison: at_most
       value: 0.0018
       tolerance: 0.005

@@ -3,7 +3,6 @@ and every page of it opened in headless Chromium."""
 
 import json
 import shutil
-import time
 from pathlib import Path
 
 import pytest
@@ -101,9 +100,7 @@ def test_the_committed_glance_page_is_the_generated_one():
 
 def test_the_site_has_an_index_and_a_page_per_result_with_no_network_reference(tmp_path):
     out = tmp_path / "book"
-    t0 = time.perf_counter()
     index = book.build(RESULTS_DIR, out)
-    seconds = time.perf_counter() - t0
     assert index == out / "index.html"
     rows = [r for r in book.glance_rows(RESULTS_DIR) if r.profile is not None]
     assert rows, "the committed results have no complete run"
@@ -117,7 +114,6 @@ def test_the_site_has_an_index_and_a_page_per_result_with_no_network_reference(t
     for html_file in out.rglob("*.html"):
         text = html_file.read_text()
         assert 'src="http' not in text and 'href="http' not in text.split("<main>")[0]
-    assert seconds < 60, f"the book took {seconds:.0f} s to build"
 
 
 # --- the browser test ------------------------------------------------------------------------

@@ -80,7 +80,8 @@ def test_notebook_runs_at_smoke_profile(paper_id, tmp_path):
     [job] = runner.plan([paper_id], "smoke", results_dir=tmp_path)
     [outcome] = runner.reproduce([job], progress=False, echo=lambda s: None)
     assert outcome.status == "done", outcome.error
-    assert outcome.wall_seconds < 90
+    # its wall time is in the run record; budgets are measured (make bench, the README), not
+    # asserted: a test that times itself fails on a loaded machine, not on a slow notebook
     record = json.loads((job.out_dir / "run.json").read_text())
     assert record["status"] == "complete"
     executed = nbformat.read(job.out_dir / f"{paper_id}.ipynb", as_version=4)

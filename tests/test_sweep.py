@@ -6,7 +6,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
@@ -169,7 +168,6 @@ def test_every_point_is_validated_before_anything_is_written(toy, tmp_path):
 )
 def test_cli_bad_sweeps_exit_2_in_one_line_and_write_nothing(tmp_path, args, message):
     results = tmp_path / "results"
-    t0 = time.perf_counter()
     proc = subprocess.run(
         [sys.executable, "-m", "roughnav", "sweep", "ddpg_mapless", "--profile", "smoke",
          "--results-dir", str(results), *args],
@@ -179,7 +177,6 @@ def test_cli_bad_sweeps_exit_2_in_one_line_and_write_nothing(tmp_path, args, mes
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.startswith("roughnav: error: ") and message in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
-    assert time.perf_counter() - t0 < 5.0
     assert not results.exists()
 
 

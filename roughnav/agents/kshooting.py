@@ -27,13 +27,17 @@ def random_sequences(rng: np.random.Generator, k: int, horizon: int, keep: float
     """``k`` random action sequences ``(k, horizon)`` float32 in [-1, 1]: the first action
     uniform, each later one the previous kept with probability ``keep``, else drawn anew
     (``keep`` 0: independent uniform actions; higher: longer held, piecewise-constant ones)."""
-    if not 0.0 <= keep < 1.0:
-        raise ValueError(f"keep: must be in [0, 1), got {keep!r}")
+    _check_keep(keep)
     out = rng.uniform(-1.0, 1.0, (k, horizon)).astype(np.float32)
     held = rng.random((k, horizon)) < keep
     for i in range(1, horizon):
         out[:, i] = np.where(held[:, i], out[:, i - 1], out[:, i])
     return out
+
+
+def _check_keep(keep: float) -> None:
+    if not 0.0 <= keep < 1.0:
+        raise ValueError(f"keep: must be in [0, 1), got {keep!r}")
 
 
 class KShootingMPC:
@@ -56,7 +60,7 @@ class KShootingMPC:
     ) -> None:
         if k < 1 or horizon < 1:
             raise ValueError(f"k and horizon: need >= 1, got {k!r}, {horizon!r}")
-        random_sequences(np.random.default_rng(0), 1, 1, keep)  # checks keep
+        _check_keep(keep)
         self.keep = float(keep)
         self.score = score
         self.k = int(k)

@@ -30,8 +30,8 @@ from roughnav.sim.offroad import (
     SampledWorld,
     rms_acceleration,
 )
-from roughnav.sim.robots import CarLike, Robot, RobotState
-from roughnav.sim.sensors import DepthCamera, Imu, wrap_angle
+from roughnav.sim.robots import CarLike, RobotState
+from roughnav.sim.sensors import DepthCamera, Imu
 from roughnav.sim.terrain import (
     ClassedTerrain,
     TerrainClass,
@@ -58,6 +58,18 @@ WAYPOINT_MARGIN = 4.0
 where an episode ends (1.5 m inside the edge), so that a planner may go round rough ground on
 the way to one (with 2 m, runs on fresh terrains ended at the edge chasing waypoints 0.5 m
 from it)."""
+GOAL_RANGE = 3.0
+"""m: the waypoint is observed in the body frame over this length, its length clipped to 1
+(the goal input of the paper's model; a farther waypoint is seen by its direction)."""
+STALL_STEPS = 3
+"""A stall: the buggy moved less than :data:`STALL_M` over this many steps (1 s)."""
+STALL_M = 0.15
+"""m, see :data:`STALL_STEPS`. At the fixed throttle the buggy covers about 0.33 m a step; one
+wedged in a rough patch does not get out again, and its IMU then reads about zero, which the
+thresholds call smooth. Measured on the quick profile's random drives of seed 0 before stalls
+ended episodes (2,346 steps): every run of 3 or more steps under 5 cm a step lasted to its
+episode's end (29, 253 and 299 steps), a quarter of all steps, nearly all labelled smooth.
+A stall is labelled an obstacle and ends the episode, as a bump does."""
 WAYPOINT_DISTANCE = (5.6, 2.6)
 """Mean and standard deviation (m) of the distance between successive waypoints: the paper's
 28 m and 13 m (Sec. IV) divided by 5, to fit 8 waypoints on a 20 m terrain."""
@@ -100,8 +112,9 @@ class OffRoadNavEnv(NavEnv):
     Table I "random" row. The buggy drives at a fixed throttle (0.5: about 1 m/s) and the
     action steers. Every control period of 1/3 s the IMU's 20 samples at 60 Hz give the
     window's vertical RMS acceleration; thresholded, it is the step's measured class (``label``),
-    obstacle when the bump sensor fires. The generator's class under the buggy is
-    ``true_class``, for checking only.
+    obstacle when the bump sensor fires or the buggy has stalled (moved less than
+    :data:`STALL_M` over :data:`STALL_STEPS` steps; a stalled buggy's IMU reads smooth). The
+    generator's class under the buggy is ``true_class``, for checking only.
 
     ## Action Space
     ``Box(-1, 1, (1,), float32)``: steering, +1 full left lock (0.5 rad).
@@ -119,7 +132,7 @@ class OffRoadNavEnv(NavEnv):
     | ``goal`` | ``(2,)`` waypoint x ahead, y left / ``goal_range`` | m / 3 m | [-1, 1] |
 
     ## Rewards
-    ``terrain``: minus the measured class (0 smooth, -1 medium, -2 rough, -3 collision), the
+    ``terrain``: minus the measured class (0 smooth, -1 medium, -2 rough, -3 obstacle), the
     reward the paper's planner maximises in expectation (Sec. III-B); ``waypoint``: +1 on
     reaching a waypoint.
 
@@ -129,8 +142,8 @@ class OffRoadNavEnv(NavEnv):
     first waypoint drawn from there (see ``_sample_goal``), at least 4 m inside the edge.
 
     ## Episode End
-    Terminated on a collision (``collision``: the bump sensor fired), a flip, or leaving the
-    region 1.5 m inside the edge (``off_terrain``). Reaching a waypoint (within
+    Terminated on a collision (``collision``: the bump sensor fired), a stall (``stuck``), a
+    flip, or leaving the region 1.5 m inside the edge (``off_terrain``). Reaching a waypoint (within
     ``task.goal_radius`` 1 m) draws the next one. Truncated at the registration's 300 steps.
     ``info``: ``label``, ``true_class``, ``rms``, ``x``, ``y``, ``yaw`` beside the base keys.
 
@@ -151,10 +164,15 @@ class OffRoadNavEnv(NavEnv):
         frames: int = 4,
         hfov_deg: float = 100.0,
         thresholds: Sequence[float] = THRESHOLDS,
-        goal_range: float = 3.0,
+        goal_range: float = GOAL_RANGE,
         waypoint_distance: Sequence[float] = WAYPOINT_DISTANCE,
         robot: RobotFactory = functools.partial(CarLike, max_wheel_torque=WHEEL_TORQUE),
-        task: GoalTask = GoalTask(goal_radius=1.0, continue_after_goal=True),
+        task: GoalTask = GoalTask(
+            goal_radius=1.0,
+            continue_after_goal=True,
+            stuck_steps=STALL_STEPS,
+            stuck_distance=STALL_M,
+        ),
         physics_hz: float = 240.0,
         new_terrain_each_episode: bool = True,
         bump_scale_m: float = 0.1,
@@ -315,7 +333,8 @@ class OffRoadNavEnv(NavEnv):
         window, self._window = self._window[-WINDOW:], []
         rms = rms_acceleration(np.array(window)) if len(window) >= 2 else 0.0
         bumped = self.bump.bumped(robot)
-        label = self.labeler.label(rms, bumped)
+        stalled = self._is_stuck(state)
+        label = self.labeler.label(rms, bumped or stalled)
         distance = self._goal_distance(state)
         reached = distance < self.task.goal_radius
         flipped = robot.is_flipped(state=state)
@@ -331,7 +350,7 @@ class OffRoadNavEnv(NavEnv):
             "is_success": bool(reached),
             "collision": bool(bumped),
             "flipped": bool(flipped),
-            "stuck": False,
+            "stuck": bool(stalled),
             "off_terrain": bool(off),
             "distance": float(distance),
             "goals_reached": self._goals_reached,
@@ -342,12 +361,7 @@ class OffRoadNavEnv(NavEnv):
             "y": float(state.y),
             "yaw": float(state.yaw),
         }
-        return terms, bool(bumped or flipped or off), info
-
-    def heading_to_goal(self, robot: Robot) -> float:
-        """Bearing of the waypoint from the buggy's heading (rad, left positive)."""
-        s = robot.state()
-        return wrap_angle(math.atan2(self._goal[1] - s.y, self._goal[0] - s.x) - s.yaw)
+        return terms, bool(bumped or stalled or flipped or off), info
 
     def _render_frame(self) -> np.ndarray:
         return self.world.rgb_top_down(extent=self.size_m)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 
@@ -10,7 +11,15 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from roughnav.envs.offroad import ENV_ID, WAYPOINT_MARGIN, OffRoadNavEnv, SteeringOnly
+from roughnav.envs.offroad import (
+    ENV_ID,
+    STALL_M,
+    STALL_STEPS,
+    WAYPOINT_MARGIN,
+    OffRoadNavEnv,
+    SteeringOnly,
+)
+from roughnav.sim.robots import CarLike
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +63,28 @@ def test_reward_terms_sum_and_follow_the_measured_class(env):
         assert info["reward_terrain"] == -info["label"]
         assert 0 <= info["label"] <= 3 and 0 <= info["true_class"] <= 3
         assert info["label"] == 3 or not info["collision"]
+        if terminated:
+            break
+
+
+def test_a_buggy_that_cannot_move_stalls_as_an_obstacle_after_the_stall_steps():
+    # wheels without torque: the buggy stays where it was put, its IMU reads about zero
+    e = OffRoadNavEnv(physics_hz=120.0, robot=functools.partial(CarLike, max_wheel_torque=1e-4))
+    e.reset(seed=3)
+    start = e.robot.state()
+    for k in range(1, STALL_STEPS + 1):
+        _, reward, terminated, _, info = e.step([0.0])
+        assert terminated == (k == STALL_STEPS) and info["stuck"] == (k == STALL_STEPS)
+    assert math.hypot(info["x"] - start.x, info["y"] - start.y) < STALL_M
+    assert info["label"] == 3 and reward == -3.0 and not info["collision"]
+    e.close()
+
+
+def test_a_driving_buggy_does_not_stall(env):
+    env.reset(seed=3)
+    for _ in range(3 * STALL_STEPS):
+        *_, terminated, _, info = env.step([0.0])
+        assert not info["stuck"]
         if terminated:
             break
 

@@ -25,6 +25,7 @@ from roughnav.papers.hindsight_goal_conditioned.data import (
     terrain_samples,
     windows,
 )
+from roughnav.papers.hindsight_goal_conditioned.evaluate import ending
 from roughnav.papers.hindsight_goal_conditioned.policies import (
     KEEP,
     GoalOnly,
@@ -118,8 +119,21 @@ def test_the_stage1_score_is_minus_the_expected_class_over_the_horizon():
     assert scorer(obs, seqs) == pytest.approx(want, rel=1e-5)
 
 
+def test_an_episode_end_is_named_by_what_ended_it():
+    base = {"collision": False, "stuck": False, "off_terrain": False}
+    assert ending({**base, "collision": True, "stuck": True}) == "collision"  # the bump first
+    assert ending({**base, "stuck": True, "off_terrain": True}) == "stall"
+    assert ending({**base, "off_terrain": True}) == "edge"
+    assert ending(base) == "flip"  # the env's only other terminal state
+
+
+def test_goal_only_refuses_a_lock_that_is_not_positive():
+    with pytest.raises(ValueError, match="max_steer"):
+        GoalOnly(max_steer=0.0)
+
+
 def test_goal_only_steers_at_the_waypoint():
-    policy = GoalOnly()
+    policy = GoalOnly(max_steer=0.5)
     assert policy.act({"goal": np.array([1.0, 0.0])}).tolist() == [0.0]
     assert policy.act({"goal": np.array([0.0, 1.0])}).tolist() == [1.0]  # 90 deg left: full lock
     assert policy.act({"goal": np.array([1.0, -0.2])})[0] == pytest.approx(

@@ -130,6 +130,7 @@ def waypoint_table(runs: pd.DataFrame) -> pd.DataFrame:
         }
         row.update({f"{c} share": float(part[c].mean()) for c in CLASSES})
         row["ended in collision"] = float((part["ended_by"] == "collision").mean())
+        row["ended in a stall"] = float((part["ended_by"] == "stall").mean())
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -206,7 +207,8 @@ def likely_causes(
         cid = r.claim.id
         if cid.startswith("collision"):
             out[cid] = (
-                f"collisions are rare events here: {int(bumps.get('on_policy', 0))} in "
+                "collisions (bumps and stalls) are rare events here: "
+                f"{int(bumps.get('on_policy', 0))} in "
                 f"{int(steps.get('on_policy', 0))} on-policy steps and "
                 f"{int(bumps.get('random', 0))} in {int(steps.get('random', 0))} random ones, "
                 "too few to pin a share of a fraction of a percent"

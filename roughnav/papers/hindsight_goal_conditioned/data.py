@@ -11,7 +11,6 @@ trajectory, the H actions recorded from there).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -202,9 +201,3 @@ def _episode_last(rec: Recording) -> np.ndarray:
     n = len(rec)
     ends = np.flatnonzero(np.r_[rec.episode[1:] != rec.episode[:-1], True])
     return np.repeat(ends, np.diff(np.r_[-1, ends]))[:n]
-
-
-def heading_to(pose: np.ndarray, goal: np.ndarray) -> float:
-    """Bearing of ``goal`` (x, y) from ``pose`` (x, y, yaw), left positive, in (-pi, pi]."""
-    a = math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]
-    return math.atan2(math.sin(a), math.cos(a))

@@ -1,10 +1,11 @@
 """The test stage and the evaluation front of hindsight_goal_conditioned.
 
-* :func:`drive` -- a Table I drive: a policy on a fresh terrain for up to ``steps`` steps
-  (a collision ends it); the share of its steps in each measured class.
+* :func:`drive` -- a Table I drive: a policy on a fresh terrain for ``steps`` steps (where
+  an episode ends -- a collision, a stall, the edge -- a new terrain follows); the share of its
+  steps in each measured class.
 * :func:`waypoint_run` -- a Fig. 6 run: 8 successive waypoints drawn at the paper's distances
   (scaled) from the start, the same for every controller; a waypoint not reached in its step
-  budget is skipped, a collision ends the run.
+  budget is skipped, a collision or a stall ends the run.
 * :func:`test_stage` -- a seed's test run (the last stage of :mod:`.train`): Table I drives of
   the stage-1 planner and of random steering, and waypoint runs of the three controllers.
 * :func:`evaluate_cli` -- ``roughnav evaluate hindsight_goal_conditioned``.
@@ -42,11 +43,22 @@ from roughnav.papers.hindsight_goal_conditioned.train import (
     PATHS,
     WAYPOINT_RUNS,
 )
+from roughnav.sim.robots import CarLike
 
 STEP_M = 1.0 / 3.0
 """About how far the buggy drives in a step at its cruising 1 m/s (m)."""
 WAYPOINT_BUDGET = 3.0
 """A waypoint is skipped after this many times the steps its straight-line distance needs."""
+
+
+def ending(info: dict[str, Any]) -> str:
+    """What ended an episode, from its last step's ``info``: "collision" (the bump sensor),
+    "stall" (the env's stall rule), "edge" (it left the terrain) or "flip"."""
+    if info["collision"]:
+        return "collision"
+    if info["stuck"]:
+        return "stall"
+    return "edge" if info["off_terrain"] else "flip"
 
 
 def drive(env: OffRoadNavEnv, policy: Any, seed: int, steps: int) -> dict[str, Any]:
@@ -68,9 +80,7 @@ def drive(env: OffRoadNavEnv, policy: Any, seed: int, steps: int) -> dict[str, A
         if not ends:
             xy.append((info["x"], info["y"]))
         if terminated:
-            ends.append(
-                "collision" if info["collision"] else "edge" if info["off_terrain"] else "flip"
-            )
+            ends.append(ending(info))
             policy.reset()
             obs, _ = env.reset()
     lab, tru = np.bincount(labels, minlength=4), np.bincount(true, minlength=4)
@@ -78,7 +88,12 @@ def drive(env: OffRoadNavEnv, policy: Any, seed: int, steps: int) -> dict[str, A
     row.update({c: lab[i] / len(labels) for i, c in enumerate(CLASSES)})
     row.update({f"true_{c}": tru[i] / len(labels) for i, c in enumerate(CLASSES[:3])})
     row.update(
-        {"episodes": len(ends) + 1, "edge_ends": ends.count("edge"), "flips": ends.count("flip")}
+        {
+            "episodes": len(ends) + 1,
+            "edge_ends": ends.count("edge"),
+            "stalls": ends.count("stall"),
+            "flips": ends.count("flip"),
+        }
     )
     first = labels[: len(xy)]
     path = np.array(xy, dtype=np.float32)
@@ -157,9 +172,7 @@ def waypoint_run(env: OffRoadNavEnv, policy: Any, seed: int, n: int) -> dict[str
     lab = np.bincount(labels, minlength=4) / max(len(labels), 1)
     row: dict[str, Any] = {"reached": reached, "waypoints": n, "steps": len(labels)}
     row.update({c: float(lab[i]) for i, c in enumerate(CLASSES)})
-    row["ended_by"] = (
-        "collision" if info["collision"] else ("edge" if info["off_terrain"] else "done")
-    )
+    row["ended_by"] = ending(info) if terminated else "done"
     return {
         "row": row,
         "path": np.array(xy, dtype=np.float32),
@@ -173,12 +186,15 @@ def _budget(a: Any, b: Any) -> int:
     return max(10, math.ceil(WAYPOINT_BUDGET * math.dist(a, b) / STEP_M))
 
 
-def controllers(p: TestParams, hindsight: Path, final_goal: Path, seed: int) -> dict[str, Any]:
-    """The waypoint controllers of a seed, by :data:`CONTROLLERS` name."""
+def controllers(
+    p: TestParams, hindsight: Path, final_goal: Path, seed: int, max_steer: float
+) -> dict[str, Any]:
+    """The waypoint controllers of a seed, by :data:`CONTROLLERS` name (``max_steer``: the
+    vehicle's full lock, for the goal-only controller)."""
     return {
         "hindsight": planner(TerrainModel.load(hindsight), p.k, p.goal_weight, seed),
         "final_goal": planner(TerrainModel.load(final_goal), p.k, p.goal_weight, seed),
-        "goal_only": GoalOnly(),
+        "goal_only": GoalOnly(max_steer),
     }
 
 
@@ -204,7 +220,14 @@ def test_stage(spec: RunSpec, out: Path, progress: Progress) -> dict[str, Any]:
                 kept["drive_class_map"] = got["class_map"]
     pd.DataFrame(rows).to_csv(out / DRIVES, index=False)
     runs = []
-    ctrl = controllers(p, hindsight_run.artifact(MODEL), final_run.artifact(MODEL), spec.seed)
+    assert isinstance(env.robot, CarLike)  # the drives above reset it
+    ctrl = controllers(
+        p,
+        hindsight_run.artifact(MODEL),
+        final_run.artifact(MODEL),
+        spec.seed,
+        env.robot.max_steer,
+    )
     for name in CONTROLLERS:
         for r in range(p.waypoint_runs):
             got = waypoint_run(env, ctrl[name], WAYPOINT_SEED + r, p.waypoints)

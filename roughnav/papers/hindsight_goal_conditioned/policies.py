@@ -22,8 +22,6 @@ import torch
 from roughnav.agents.kshooting import KShootingMPC, random_sequences
 from roughnav.models.terrain import TerrainModel, expected_class
 
-MAX_STEER = 0.5
-"""The buggy's full lock (rad), :class:`~roughnav.sim.robots.CarLike`'s default."""
 KEEP = 0.75
 """Random steering, driven and planned: each step keeps the previous steering with this
 probability, else draws a new one uniformly (held about 4 steps, 1.3 s, on average). The paper
@@ -98,7 +96,13 @@ class RandomSteering:
 
 
 class GoalOnly:
-    """Steer at the waypoint: steering = bearing / full lock, clipped; the terrain unseen."""
+    """Steer at the waypoint: steering = bearing / full lock (``max_steer``, rad: the
+    vehicle's, ``env.robot.max_steer``), clipped; the terrain unseen."""
+
+    def __init__(self, max_steer: float) -> None:
+        if not max_steer > 0.0:
+            raise ValueError(f"max_steer: must be positive, got {max_steer!r}")
+        self.max_steer = float(max_steer)
 
     def reset(self) -> None:
         """Memoryless."""
@@ -106,11 +110,11 @@ class GoalOnly:
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         gx, gy = (float(v) for v in obs["goal"])
         bearing = math.atan2(gy, gx)
-        return np.array([np.clip(bearing / MAX_STEER, -1.0, 1.0)], dtype=np.float32)
+        return np.array([np.clip(bearing / self.max_steer, -1.0, 1.0)], dtype=np.float32)
 
     def save(self, path: Path) -> None:
-        Path(path).write_text("GoalOnly")
+        Path(path).write_text(repr(self.max_steer))
 
     @classmethod
     def load(cls, path: Path) -> Self:
-        return cls()
+        return cls(float(Path(path).read_text()))

@@ -24,6 +24,7 @@ import pandas as pd
 import torch
 
 from roughnav.agents.kshooting import random_sequences
+from roughnav.envs.offroad import GOAL_RANGE
 from roughnav.experiment import Progress, RunSpec
 from roughnav.models.terrain import (
     ModelShape,
@@ -62,8 +63,6 @@ WAYPOINT_RUNS = "waypoints.csv"
 PATHS = "paths.npz"
 FRAMES = 4
 """Stacked frames of the state (Sec. III-A: the last four images)."""
-GOAL_RANGE = 3.0
-"""m: the env's ``goal_range``, a goal's length is clipped to it."""
 HELD_OUT = 0.2
 """Share of a recording's episodes (each its own terrain) held out of a fit, for accuracy."""
 RELABELS = ("hindsight", "final_goal")
