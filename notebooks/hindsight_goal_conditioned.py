@@ -96,10 +96,10 @@ config.table()
 #    20 N m each, not `CarLike`'s default 8, with which it stalls in rough patches. Even so it
 #    sometimes wedges itself in a rough patch and never gets out, and a buggy that does not
 #    move feels nothing: its IMU reads about zero, which the thresholds call smooth. So a
-#    **stall** — less than 0.15 m covered in 1 s — is labelled an obstacle and ends the
-#    episode, as a bump does, and Table I's collision column counts bumps and stalls
-#    (`roughnav.envs.offroad.STALL_M` records what we measured before the rule: stalled steps
-#    counted smooth, in the data and in the planner's own drives).
+#    **stall** — ending a step less than 10 cm from where the buggy was 2 s before — is
+#    labelled an obstacle and ends the episode, as a bump does, and Table I's collision column
+#    counts bumps and stalls (`roughnav.envs.offroad.STALL_M` records what we measured before
+#    the rule: stalled steps counted smooth, in the data and in the planner's own drives).
 # 4. **Waypoints.** Successive distances drawn from N(5.6 m, 2.6 m) — the paper's 28 ± 13 m
 #    divided by 5, so 8 waypoints fit on a 20 m terrain; a waypoint counts when the buggy is
 #    within 1 m of it (the paper: "a short distance").

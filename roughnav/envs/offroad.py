@@ -61,15 +61,19 @@ from it)."""
 GOAL_RANGE = 3.0
 """m: the waypoint is observed in the body frame over this length, its length clipped to 1
 (the goal input of the paper's model; a farther waypoint is seen by its direction)."""
-STALL_STEPS = 3
-"""A stall: the buggy moved less than :data:`STALL_M` over this many steps (1 s)."""
-STALL_M = 0.15
+STALL_STEPS = 6
+"""A stall: the buggy ended less than :data:`STALL_M` from where it was this many steps (2 s)
+before."""
+STALL_M = 0.1
 """m, see :data:`STALL_STEPS`. At the fixed throttle the buggy covers about 0.33 m a step; one
 wedged in a rough patch does not get out again, and its IMU then reads about zero, which the
-thresholds call smooth. Measured on the quick profile's random drives of seed 0 before stalls
-ended episodes (2,346 steps): every run of 3 or more steps under 5 cm a step lasted to its
-episode's end (29, 253 and 299 steps), a quarter of all steps, nearly all labelled smooth.
-A stall is labelled an obstacle and ends the episode, as a bump does."""
+thresholds call smooth. Measured on the quick profile's six collection drives of session 15,
+made before stalls ended episodes (7,055 steps): a quarter of seed 0's random steps were spent
+stalled and labelled smooth. This rule fires in 12 of their episodes, in 10 of which the buggy
+never moved 0.5 m again. Shorter windows also fire on a start from rest in a rough patch, where
+the wheels rock the buggy back and forth for a second before it drives out (waypoint run
+950,002: 5 cm net in the first 3 steps). A stall is labelled an obstacle and ends the episode,
+as a bump does."""
 WAYPOINT_DISTANCE = (5.6, 2.6)
 """Mean and standard deviation (m) of the distance between successive waypoints: the paper's
 28 m and 13 m (Sec. IV) divided by 5, to fit 8 waypoints on a 20 m terrain."""

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import inspect
 import math
 
@@ -19,7 +18,6 @@ from roughnav.envs.offroad import (
     OffRoadNavEnv,
     SteeringOnly,
 )
-from roughnav.sim.robots import CarLike
 
 
 @pytest.fixture(scope="module")
@@ -67,21 +65,23 @@ def test_reward_terms_sum_and_follow_the_measured_class(env):
             break
 
 
-def test_a_buggy_that_cannot_move_stalls_as_an_obstacle_after_the_stall_steps():
-    # wheels without torque: the buggy stays where it was put, its IMU reads about zero
-    e = OffRoadNavEnv(physics_hz=120.0, robot=functools.partial(CarLike, max_wheel_torque=1e-4))
-    e.reset(seed=3)
-    start = e.robot.state()
+def test_a_buggy_that_cannot_move_stalls_as_an_obstacle_after_the_stall_steps(env):
+    env.reset(seed=3)
+    robot = env.robot
+    # a base of mass 0 is static in PyBullet: the buggy stays where it was put, its IMU
+    # reads zero
+    robot.world.client.changeDynamics(robot.body_id, -1, mass=0.0)
+    start = robot.state()
     for k in range(1, STALL_STEPS + 1):
-        _, reward, terminated, _, info = e.step([0.0])
+        _, reward, terminated, _, info = env.step([0.0])
         assert terminated == (k == STALL_STEPS) and info["stuck"] == (k == STALL_STEPS)
     assert math.hypot(info["x"] - start.x, info["y"] - start.y) < STALL_M
     assert info["label"] == 3 and reward == -3.0 and not info["collision"]
-    e.close()
 
 
-def test_a_driving_buggy_does_not_stall(env):
-    env.reset(seed=3)
+@pytest.mark.parametrize("seed", [3, 950_002])  # 950,002 starts at rest in a rough patch
+def test_a_driving_buggy_does_not_stall(env, seed):
+    env.reset(seed=seed)
     for _ in range(3 * STALL_STEPS):
         *_, terminated, _, info = env.step([0.0])
         assert not info["stuck"]
