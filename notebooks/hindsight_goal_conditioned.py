@@ -424,8 +424,8 @@ Markdown(verdicts.found_section(found, table))
 #
 # 1. Plan with more sequences (`overrides={"k": 256}`): does the on-policy smooth share of
 #    section 4 rise, and what does it cost per step?
-# 2. Label by the vertical acceleration only (edit `rms_acceleration` in
-#    `roughnav/sim/offroad.py`): does section 1's agreement improve?
+# 2. Label by the RMS over all three axes instead of the vertical one (edit
+#    `rms_acceleration` in `roughnav/sim/offroad.py`): what happens to section 1's agreement?
 # 3. Raise `goal_weight`: where does the waypoint reach rate of section 6 stop rising, and
 #    what happens to the smooth share along the runs?
 #

@@ -129,10 +129,14 @@ class HindsightConfig(PaperConfig):
         choices=("both", "policy"),
     )
     goal_weight: float = param(
-        1.0,
+        2.0,
         "weight of the predicted action distance against the expected class in the goal "
         "planner's score",
-        "unstated; ours, fixed before any test run",
+        "unstated; ours, chosen on validation terrains (seeds 800,200-800,203, 4 runs of 8 "
+        "waypoints, session 16, quick models of seeds 0-2 after stalls became obstacles): "
+        "waypoints reached 4.75, 7.5, 7.25, 7.42 and 7.42 of 8 at weights 1, 2, 3, 5 and 10; "
+        "2, the smallest on the plateau, gave the most; the goal-only controller reached 7.25. "
+        "Sessions 14-15 used 1, fixed before any test run",
         at_least=0,
     )
     physics_hz: float = param(
