@@ -20,6 +20,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils import EzPickle
+from scipy import ndimage
 
 from roughnav.envs.actions import ActionMap
 from roughnav.envs.base import GoalTask, NavEnv, PhysicsSpec, RobotFactory
@@ -74,6 +75,12 @@ never moved 0.5 m again. Shorter windows also fire on a start from rest in a rou
 the wheels rock the buggy back and forth for a second before it drives out (waypoint run
 950,002: 5 cm net in the first 3 steps). A stall is labelled an obstacle and ends the episode,
 as a bump does."""
+START_CLEARANCE = 1.5
+"""m: an episode starts at least this far from any obstacle cell (the bump sensor reaches
+0.65 m ahead of the base) and at least :data:`WAYPOINT_MARGIN` inside the edge. With starts
+anywhere off obstacles 2 m inside the edge, 2 of 6 waypoint runs on validation terrains
+(seeds 800,300-800,305, session 16) ended before the first waypoint for every controller,
+goal-only included: one in a bump, one at the edge."""
 WAYPOINT_DISTANCE = (5.6, 2.6)
 """Mean and standard deviation (m) of the distance between successive waypoints: the paper's
 28 m and 13 m (Sec. IV) divided by 5, to fit 8 waypoints on a 20 m terrain."""
@@ -142,8 +149,9 @@ class OffRoadNavEnv(NavEnv):
 
     ## Starting State
     A new terrain at every reset (``new_terrain_each_episode``); the buggy at rest on a
-    random cell that is not an obstacle, 2 m or more inside the edge, heading uniform; the
-    first waypoint drawn from there (see ``_sample_goal``), at least 4 m inside the edge.
+    random cell :data:`START_CLEARANCE` (1.5 m) or more from any obstacle and
+    :data:`WAYPOINT_MARGIN` (4 m) or more inside the edge, heading uniform; the first waypoint
+    drawn from there (see ``_sample_goal``), at least 4 m inside the edge.
 
     ## Episode End
     Terminated on a collision (``collision``: the bump sensor fired), a stall (``stuck``), a
@@ -243,6 +251,7 @@ class OffRoadNavEnv(NavEnv):
         self._window: list[np.ndarray] = []
         self._stack: deque[np.ndarray] = deque(maxlen=self.frames)
         self._free = np.empty((0, 2))
+        self._starts = np.empty((0, 2))
         self.observation_space = gym.spaces.Dict(
             {
                 "image": gym.spaces.Box(0.0, 1.0, (self.frames, height, width), np.float32),
@@ -267,11 +276,17 @@ class OffRoadNavEnv(NavEnv):
         self.terrain = terrain
         self.camera.attach(terrain, functools.partial(raymarch_depth, terrain.heightfield), rng)
         hf = terrain.heightfield
-        jj, ii = np.nonzero(terrain.class_map != TerrainClass.OBSTACLE)
+        free = terrain.class_map != TerrainClass.OBSTACLE
+        jj, ii = np.nonzero(free)
         xs, ys = hf.xs[ii], hf.ys[jj]
         inner = 0.5 * self.size_m - 2.0
         keep = (np.abs(xs) < inner) & (np.abs(ys) < inner)
         self._free = np.stack([xs[keep], ys[keep]], axis=1)
+        # starts: clear of obstacles and as far inside the edge as the waypoints
+        clearance = ndimage.distance_transform_edt(free) * float(hf.xs[1] - hf.xs[0])
+        start = keep & (clearance[jj, ii] >= START_CLEARANCE)
+        start &= np.maximum(np.abs(xs), np.abs(ys)) < 0.5 * self.size_m - WAYPOINT_MARGIN
+        self._starts = np.stack([xs[start], ys[start]], axis=1) if start.any() else self._free
         self._stack.clear()
 
     def _sample_imu(self) -> None:
@@ -285,7 +300,7 @@ class OffRoadNavEnv(NavEnv):
     def _sample_start_goal(
         self, rng: np.random.Generator
     ) -> tuple[tuple[float, float, float], tuple[float, float]]:
-        x, y = self._free[rng.integers(len(self._free))]
+        x, y = self._starts[rng.integers(len(self._starts))]
         yaw = float(rng.uniform(-math.pi, math.pi))
         self.imu.reset()
         self._window = []

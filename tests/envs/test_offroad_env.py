@@ -14,6 +14,7 @@ from roughnav.envs.offroad import (
     ENV_ID,
     STALL_M,
     STALL_STEPS,
+    START_CLEARANCE,
     WAYPOINT_MARGIN,
     OffRoadNavEnv,
     SteeringOnly,
@@ -116,6 +117,18 @@ def test_waypoints_are_drawn_inside_the_terrain_off_obstacles(env):
         gx, gy = env._sample_goal(rng, 0.0, 0.0)
         assert max(abs(gx), abs(gy)) < inner + 1e-9
         assert env.terrain.class_at(gx, gy) != 3
+
+
+def test_starts_are_clear_of_obstacles_and_as_far_inside_the_edge_as_waypoints(env):
+    for seed in range(6):
+        env.reset(seed=seed)
+        s, terrain = env.robot.state(), env.terrain
+        assert max(abs(s.x), abs(s.y)) < 0.5 * env.size_m - WAYPOINT_MARGIN
+        obstacles = terrain.class_map == 3
+        jj, ii = np.nonzero(obstacles)
+        hf = terrain.heightfield
+        nearest = np.hypot(hf.xs[ii] - s.x, hf.ys[jj] - s.y).min()
+        assert nearest >= START_CLEARANCE - 0.11  # the start is a cell centre; 0.1 m cells
 
 
 def test_steering_only_holds_the_throttle_and_clips():
