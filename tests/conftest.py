@@ -31,7 +31,7 @@ NOTEBOOKS = {
         "test_a_killed_sweep_takes_its_workers_and_their_kernels_with_it",
     ),
 }
-"""Test file -> its tests that execute notebooks (but the exercises')."""
+"""Test file -> its tests that execute notebooks, but for the exercise runs."""
 EXERCISES = {"test_notebooks.py": ("test_every_exercise_passes_with_the_instructors_solutions",)}
 """Test file -> its tests that execute notebooks with the solutions filled in."""
 RAY = {

@@ -19,6 +19,7 @@ from roughnav.envs.offroad import (
     OffRoadNavEnv,
     SteeringOnly,
 )
+from roughnav.sim.terrain import TerrainClass
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +125,7 @@ def test_starts_are_clear_of_obstacles_and_as_far_inside_the_edge_as_waypoints(e
         env.reset(seed=seed)
         s, terrain = env.robot.state(), env.terrain
         assert max(abs(s.x), abs(s.y)) < 0.5 * env.size_m - WAYPOINT_MARGIN
-        obstacles = terrain.class_map == 3
+        obstacles = terrain.class_map == TerrainClass.OBSTACLE
         jj, ii = np.nonzero(obstacles)
         hf = terrain.heightfield
         nearest = np.hypot(hf.xs[ii] - s.x, hf.ys[jj] - s.y).min()
