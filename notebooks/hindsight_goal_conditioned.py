@@ -2,6 +2,11 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.7
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -242,17 +247,7 @@ display(t1)
 fig = figures.plot_table1(t1)
 save_figure(fig, out, "table1")
 plt.show()
-ends = drives.groupby("policy")[["stalls", "edge_ends", "flips", "steps"]].sum()
-obstacle_steps = (drives["collision"] * drives["steps"]).groupby(drives["policy"]).sum().round()
-print(
-    "Episode ends over all drives: "
-    + "; ".join(
-        f"{name}: {int(obstacle_steps[name] - r.stalls)} bumps, {int(r.stalls)} stalls, "
-        f"{int(r.edge_ends)} at the edge, {int(r.flips)} flips in {int(r.steps)} steps"
-        for name, r in ends.iterrows()
-    )
-    + "."
-)
+print(analysis.episode_ends_sentence(analysis.episode_ends(drives)))
 plan_ms = drives.loc[drives["policy"] == "on_policy", "plan_ms"].mean()
 print(
     f"Planning: {plan_ms:.1f} ms per step to score K = {config.k} sequences of "

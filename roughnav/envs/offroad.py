@@ -284,7 +284,7 @@ class OffRoadNavEnv(NavEnv):
         self._free = np.stack([xs[keep], ys[keep]], axis=1)
         # starts: clear of obstacles and as far inside the edge as the waypoints
         clearance = ndimage.distance_transform_edt(free) * float(hf.xs[1] - hf.xs[0])
-        start = keep & (clearance[jj, ii] >= START_CLEARANCE)
+        start = clearance[jj, ii] >= START_CLEARANCE
         start &= np.maximum(np.abs(xs), np.abs(ys)) < 0.5 * self.size_m - WAYPOINT_MARGIN
         self._starts = np.stack([xs[start], ys[start]], axis=1) if start.any() else self._free
         self._stack.clear()

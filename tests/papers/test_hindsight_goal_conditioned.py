@@ -127,6 +127,26 @@ def test_an_episode_end_is_named_by_what_ended_it():
     assert ending(base) == "flip"  # the env's only other terminal state
 
 
+def test_episode_ends_split_obstacle_steps_into_bumps_and_stalls_by_hand():
+    import pandas as pd
+
+    # policy a: two drives of 100 steps, collision shares 0.03 and 0.01 -> 4 obstacle ends,
+    # 1 of them a stall; policy b: one drive, no obstacle end, 2 at the edge
+    drives = pd.DataFrame({
+        "policy": ["a", "a", "b"], "steps": [100, 100, 150], "collision": [0.03, 0.01, 0.0],
+        "stalls": [1, 0, 0], "edge_ends": [0, 1, 2], "flips": [0, 0, 1],
+    })  # fmt: skip
+    ends = analysis.episode_ends(drives)
+    assert ends.loc["a"].to_dict() == {"bumps": 3, "stalls": 1, "edge_ends": 1, "flips": 0,
+                                       "steps": 200}  # fmt: skip
+    assert ends.loc["b"].to_dict() == {"bumps": 0, "stalls": 0, "edge_ends": 2, "flips": 1,
+                                       "steps": 150}  # fmt: skip
+    assert analysis.episode_ends_sentence(ends) == (
+        "Episode ends over all drives: a: 3 bumps, 1 stalls, 1 at the edge, 0 flips in 200 "
+        "steps; b: 0 bumps, 0 stalls, 2 at the edge, 1 flips in 150 steps."
+    )
+
+
 def test_goal_only_refuses_a_lock_that_is_not_positive():
     with pytest.raises(ValueError, match="max_steer"):
         GoalOnly(max_steer=0.0)

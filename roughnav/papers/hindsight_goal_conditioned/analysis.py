@@ -193,14 +193,38 @@ def deviations(config: HindsightConfig, paper: HindsightConfig) -> list[str]:
     return out
 
 
+def episode_ends(drives: pd.DataFrame) -> pd.DataFrame:
+    """How the episodes of the test drives ended, per policy: ``bumps`` and ``stalls`` (the
+    two obstacle-labelled ends), ``edge_ends``, ``flips``, and the ``steps`` driven. A drive's
+    ``collision`` share times its ``steps`` counts its obstacle-labelled steps, one per bump
+    or stall, since either ends its episode."""
+    ends = drives.groupby("policy")[["stalls", "edge_ends", "flips", "steps"]].sum()
+    obstacle = (drives["collision"] * drives["steps"]).groupby(drives["policy"]).sum().round()
+    ends.insert(0, "bumps", (obstacle - ends["stalls"]).astype(int))
+    return ends.astype(int)
+
+
+def episode_ends_sentence(ends: pd.DataFrame) -> str:
+    """The computed sentence under Table I: each policy's episode ends over all its drives."""
+    return (
+        "Episode ends over all drives: "
+        + "; ".join(
+            f"{name}: {r.bumps} bumps, {r.stalls} stalls, {r.edge_ends} at the edge, "
+            f"{r.flips} flips in {r.steps} steps"
+            for name, r in ends.iterrows()
+        )
+        + "."
+    )
+
+
 def likely_causes(
     rows: Sequence[Row], table: pd.DataFrame, agreement: float, drives: pd.DataFrame
 ) -> dict[str, str]:
     """The likely cause of each claim not reproduced or inconclusive, from the measurements."""
     out = {}
     on = table[table["policy"] == "on_policy"].set_index("class")["ours"]
-    steps = drives.groupby("policy")["steps"].sum()
-    bumps = (drives["collision"] * drives["steps"]).groupby(drives["policy"]).sum().round()
+    ends = episode_ends(drives)
+    steps, collisions = ends["steps"], ends["bumps"] + ends["stalls"]
     for r in rows:
         if r.verdict.verdict not in ("not reproduced", "inconclusive"):
             continue
@@ -208,9 +232,9 @@ def likely_causes(
         if cid.startswith("collision"):
             out[cid] = (
                 "collisions (bumps and stalls) are rare events here: "
-                f"{int(bumps.get('on_policy', 0))} in "
+                f"{int(collisions.get('on_policy', 0))} in "
                 f"{int(steps.get('on_policy', 0))} on-policy steps and "
-                f"{int(bumps.get('random', 0))} in {int(steps.get('random', 0))} random ones, "
+                f"{int(collisions.get('random', 0))} in {int(steps.get('random', 0))} random ones, "
                 "too few to pin a share of a fraction of a percent"
             )
         elif cid.endswith("_on_policy") or cid in ("smooth_gain", "random_smooth"):
