@@ -402,7 +402,8 @@ measured.update(analysis.gamma_measurements(merged))
 # reward scale (section 2), `readings` the step limit, `readings_spawn` where cans appear,
 # `readings_reward` the reward constants (`roughnav sweep dqn_object_search --name learner`,
 # and likewise). The oracle above says what each reading allows; these say what the agents
-# learn under it. None of them chose a setting: the reading was chosen by the oracle and
+# learn under it, and how often they collide (collisions per test episode, from each point's
+# per-seed Table 3). None of them chose a setting: the reading was chosen by the oracle and
 # the paper's sentence, the reward scale on validation seeds (section 2).
 
 # %%
@@ -415,11 +416,13 @@ for sweep_name, field in sweeps.FIELD_SWEEPS.items():
         display(Markdown(left_out))
     if reading_merged is None:
         continue
-    reading_table = sweeps.sweep_table(reading_merged, field)
-    save_table(reading_table, out, f"{sweep_name}_sweep")
-    display(
-        reading_table.round({c: 1 for c in reading_table.columns if "goals" in c or "return" in c})
+    folder = sweep_folder("dqn_object_search", profile, sweep_name)
+    reading_table = sweeps.sweep_table(
+        reading_merged, field, sweeps.point_collisions(folder, field)
     )
+    save_table(reading_table, out, f"{sweep_name}_sweep")
+    shown = {c: 1 for c in reading_table.columns if "goals" in c or "return" in c}
+    display(reading_table.round({**shown, **{c: 3 for c in reading_table if "collision" in c}}))
     display(Markdown(sweeps.field_sweep_sentence(reading_table, field, getattr(config, field))))
 
 # %% [markdown]

@@ -251,3 +251,37 @@ def test_sweep_points_made_under_another_setup_are_left_out(tmp_path):
     assert kept["gamma"].tolist() == [0.99]  # another seed list is not another setup
     assert "`0.9`" in text and "`step_limit`" in text
     assert sweeps.current_points(None, folder, "gamma", config) == (None, "")
+
+
+def test_a_sweep_tables_collisions_come_from_each_points_per_seed_table(tmp_path):
+    import json
+
+    from roughnav.papers.dqn_object_search import sweeps
+
+    folder = tmp_path / "readings_reward"
+    points = [{"name": f"reward_constants={r}", "parameters": {"reward_constants": r}}
+              for r in ("paper", "robotis4", "robotis1")]  # fmt: skip
+    folder.mkdir()
+    (folder / "sweep.json").write_text(json.dumps({"points": points}))
+    for r, rates in (("paper", (0.3, 0.2, 0.1)), ("robotis4", (0.05, 0.05, 0.05))):
+        (folder / f"reward_constants={r}").mkdir()
+        pd.DataFrame({"variant": "ddqn", "seed": [0, 1, 2], "mean": 100.0, "std": 1.0,
+                      "max": 110, "collision_rate": rates}).to_csv(
+            folder / f"reward_constants={r}" / sweeps.PER_SEED_TABLE, index=False)  # fmt: skip
+    collisions = sweeps.point_collisions(folder, "reward_constants")  # robotis1: unfinished
+    assert sorted(set(collisions["reward_constants"])) == ["paper", "robotis4"]
+    goals = pd.DataFrame({
+        "reward_constants": ["paper"] * 3 + ["robotis4"] * 3, "agent": "ddqn",
+        "seed": [0, 1, 2] * 2, "metric": "test_goals_mean",
+        "value": [150.0, 160.0, 170.0, 120.0, 120.0, 120.0],
+    })  # fmt: skip
+    merged = pd.concat([goals, goals.assign(metric="final_avg_return")], ignore_index=True)
+    table = sweeps.sweep_table(merged, "reward_constants", collisions).set_index(
+        "reward_constants")  # fmt: skip
+    assert table.loc["paper", "collision_rate"] == pytest.approx(0.2)  # IQM of 3 = the mean
+    assert table.loc["robotis4", "collision_rate"] == pytest.approx(0.05)
+    assert table.loc["robotis4", "test_goals_mean"] == pytest.approx(120.0)
+    text = sweeps.field_sweep_sentence(table.reset_index(), "reward_constants", "paper")
+    assert "`robotis4` 120.0 [120.0, 120.0] with 0.05 [0.05, 0.05] collisions per episode" in text
+    assert "The adopted `paper` gives the most." in text
+    assert "collision_rate" not in sweeps.sweep_table(merged, "reward_constants").columns

@@ -15,11 +15,36 @@ from roughnav.evaluation import interval_estimate
 from roughnav.papers.dqn_object_search.config import NOT_SETUP, DqnObjectSearchConfig
 from roughnav.records import read_record
 
+PER_SEED_TABLE = "table3_per_seed.csv"
+"""The per-seed Table 3 rows every sweep point's notebook saves (``variant``, ``seed``,
+``collision_rate`` among them): where a point's collisions are read from."""
 
-def sweep_table(merged: pd.DataFrame, field: str) -> pd.DataFrame:
+
+def point_collisions(folder: Path, field: str) -> pd.DataFrame:
+    """Collisions per test episode of every agent and seed of each finished point of the
+    one-field sweep in ``folder``: columns ``field``, ``agent``, ``seed``,
+    ``collision_rate``, read from each point's :data:`PER_SEED_TABLE` (a point without it,
+    unfinished or made before it was saved, gives no rows)."""
+    frames = []
+    for point in json.loads((folder / "sweep.json").read_text())["points"]:
+        table = folder / point["name"] / PER_SEED_TABLE
+        if not table.is_file():
+            continue
+        rows = pd.read_csv(table)[["variant", "seed", "collision_rate"]]
+        frames.append(rows.rename(columns={"variant": "agent"}).assign(
+            **{field: point["parameters"][field]}))  # fmt: skip
+    if not frames:
+        return pd.DataFrame(columns=[field, "agent", "seed", "collision_rate"])
+    return pd.concat(frames, ignore_index=True)[[field, "agent", "seed", "collision_rate"]]
+
+
+def sweep_table(
+    merged: pd.DataFrame, field: str, collisions: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """Per agent and value of the swept ``field`` of a merged sweep: final average training
     return and test goals, IQM over seeds with the 95 % CI's ends (``<metric>_low``,
-    ``<metric>_high``) and the number of seeds."""
+    ``<metric>_high``) and the number of seeds; with ``collisions`` (from
+    :func:`point_collisions`) the same for ``collision_rate``, collisions per test episode."""
     rows = []
     scalar = merged[merged["metric"].isin(["final_avg_return", "test_goals_mean"])]
     for (agent, value), g in scalar.groupby(["agent", field], sort=True):
@@ -29,6 +54,15 @@ def sweep_table(merged: pd.DataFrame, field: str) -> pd.DataFrame:
             row[metric] = est.value
             row[f"{metric}_low"], row[f"{metric}_high"] = est.low, est.high
             row["seeds"] = est.n_runs
+        if collisions is not None:
+            mine = collisions[(collisions["agent"] == agent) & (collisions[field] == value)]
+            row["collision_rate"] = row["collision_rate_low"] = row["collision_rate_high"] = float(
+                "nan"
+            )
+            if len(mine):
+                est = interval_estimate(mine["collision_rate"].to_numpy(dtype=float))
+                row["collision_rate"] = est.value
+                row["collision_rate_low"], row["collision_rate_high"] = est.low, est.high
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -52,8 +86,12 @@ def field_sweep_sentence(table: pd.DataFrame, field: str, adopted: Any) -> str:
 
     def cell(v: Any) -> str:
         r = part.loc[v]
-        return (f"{r['test_goals_mean']:.1f} [{r['test_goals_mean_low']:.1f}, "
+        text = (f"{r['test_goals_mean']:.1f} [{r['test_goals_mean_low']:.1f}, "
                 f"{r['test_goals_mean_high']:.1f}]")  # fmt: skip
+        if "collision_rate" in part.columns and not pd.isna(r["collision_rate"]):
+            text += (f" with {r['collision_rate']:.2f} [{r['collision_rate_low']:.2f}, "
+                     f"{r['collision_rate_high']:.2f}] collisions per episode")  # fmt: skip
+        return text
 
     best = part["test_goals_mean"].idxmax()
     text = f"DDQN's test cans per 100 episodes by `{field}`: " + "; ".join(
