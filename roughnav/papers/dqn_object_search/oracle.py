@@ -27,6 +27,7 @@ import pandas as pd
 
 import roughnav  # noqa: F401  (registers the envs)
 from roughnav.envs.object_search import YAW_RATES, ObjectSearchEnv, SearchReading
+from roughnav.evaluation import two_level_bootstrap
 from roughnav.experiment import Progress, RunSpec
 from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, OracleParams
 from roughnav.papers.dqn_object_search.train import make_env
@@ -127,14 +128,6 @@ def run_searcher(
     return pd.DataFrame(rows)
 
 
-def bootstrap_mean(values: np.ndarray, seed: int, n_boot: int = 2000) -> tuple[float, float]:
-    """Percentile 95 % bootstrap interval of the mean of ``values`` (episodes resampled)."""
-    rng = np.random.default_rng(seed)
-    idx = rng.integers(0, len(values), size=(n_boot, len(values)))
-    means = values[idx].mean(axis=1)
-    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
-
-
 def ceilings(
     readings: Mapping[str, SearchReading],
     episodes: int,
@@ -151,7 +144,8 @@ def ceilings(
         for k in knowledge:
             per_episode = run_searcher(reading, k, episodes, seed, detector_noise, progress)
             goals = per_episode["goals"].to_numpy(dtype=float)
-            lo, hi = bootstrap_mean(goals, seed)
+            est = two_level_bootstrap([goals], "mean", seed=seed)  # one seed: its episodes
+            lo, hi = est.low, est.high
             rows.append({
                 "reading": name, "searcher": k, "step_limit": reading.step_limit,
                 "spawn": reading.spawn, "control_dt": reading.control_dt,
