@@ -28,6 +28,13 @@ sweeps:
       target_spawn: [arena, box, near]             # "random location"; ROBOTIS +-2 m; within 2 m
     jobs: 1
     cpus_per_point: 2
+  # readings_reward: the rule for adopting other reward constants than the paper's, written
+  # (session 17, 15:18 UTC, the commit of this line) before its robotis4 point finished and before any
+  # validation run: adopt robotis4 only if DDQN trained on validation seeds 100-102 under it
+  # has fewer than 0.2 collisions per episode, at least 100 cans per 100 episodes and fewer
+  # collisions per episode than under the paper's constants on the same seeds, all on
+  # evaluation seeds 7000 + 10 x seed (5 x 100 episodes each, no notebook run uses them).
+  # This sweep's points (the notebook's seeds and test episodes) show, they do not choose.
   readings_reward:
     profile: quick
     grid:
