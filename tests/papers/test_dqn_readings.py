@@ -284,4 +284,11 @@ def test_a_sweep_tables_collisions_come_from_each_points_per_seed_table(tmp_path
     text = sweeps.field_sweep_sentence(table.reset_index(), "reward_constants", "paper")
     assert "`robotis4` 120.0 [120.0, 120.0] with 0.05 [0.05, 0.05] collisions per episode" in text
     assert "The adopted `paper` gives the most." in text
+    text = sweeps.field_sweep_sentence(table.reset_index(), "reward_constants", "robotis4")
+    assert "The most is at `paper`, not at the adopted `robotis4`." in text  # 160 > [120, 120]
+    rows = (merged["reward_constants"] == "robotis4") & (merged["metric"] == "test_goals_mean")
+    merged.loc[rows, "value"] = [150.0, 160.0, 171.0]
+    table = sweeps.sweep_table(merged, "reward_constants", collisions)
+    text = sweeps.field_sweep_sentence(table, "reward_constants", "paper")
+    assert "The most is at `robotis4`, not at the adopted `paper`, a difference inside" in text
     assert "collision_rate" not in sweeps.sweep_table(merged, "reward_constants").columns

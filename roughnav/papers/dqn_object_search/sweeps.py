@@ -99,7 +99,14 @@ def field_sweep_sentence(table: pd.DataFrame, field: str, adopted: Any) -> str:
     )
     text += f" (IQM over {int(part['seeds'].max())} seeds, 95 % bootstrap CI over seeds)."
     if adopted in part.index and best != adopted:
-        text += f" The most is at `{best}`, not at the adopted `{adopted}`."
+        text += f" The most is at `{best}`, not at the adopted `{adopted}`"
+        a = part.loc[adopted]
+        inside = (
+            a["test_goals_mean_low"]
+            <= part.loc[best, "test_goals_mean"]
+            <= a["test_goals_mean_high"]
+        )
+        text += ", a difference inside the adopted value's CI." if inside else "."
     elif adopted in part.index:
         text += f" The adopted `{adopted}` gives the most."
     return text
