@@ -404,7 +404,8 @@ measured.update(analysis.gamma_measurements(merged))
 # and likewise). The oracle above says what each reading allows; these say what the agents
 # learn under it, and how often they collide (collisions per test episode, from each point's
 # per-seed Table 3). None of them chose a setting: the reading was chosen by the oracle and
-# the paper's sentence, the reward scale on validation seeds (section 2).
+# the paper's sentence, the reward scale on validation seeds (section 2), the reward
+# constants on validation seeds too (the sentence after the tables).
 
 # %%
 for sweep_name, field in sweeps.FIELD_SWEEPS.items():
@@ -424,6 +425,13 @@ for sweep_name, field in sweeps.FIELD_SWEEPS.items():
     shown = {c: 1 for c in reading_table.columns if "goals" in c or "return" in c}
     display(reading_table.round({**shown, **{c: 3 for c in reading_table if "collision" in c}}))
     display(Markdown(sweeps.field_sweep_sentence(reading_table, field, getattr(config, field))))
+display(
+    Markdown(
+        sweeps.reward_validation_sentence(
+            RESULTS_DIR / "dqn_object_search" / "quick" / sweeps.REWARD_VALIDATION
+        )
+    )
+)
 
 # %% [markdown]
 # ## 7. The paper against ours

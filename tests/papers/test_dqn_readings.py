@@ -292,3 +292,21 @@ def test_a_sweep_tables_collisions_come_from_each_points_per_seed_table(tmp_path
     text = sweeps.field_sweep_sentence(table, "reward_constants", "paper")
     assert "The most is at `robotis4`, not at the adopted `paper`, a difference inside" in text
     assert "collision_rate" not in sweeps.sweep_table(merged, "reward_constants").columns
+
+
+def test_the_reward_validation_sentence_reads_the_decision(tmp_path):
+    import json
+
+    from roughnav.papers.dqn_object_search import sweeps
+
+    assert sweeps.reward_validation_sentence(tmp_path) == ""
+    decision = {"robotis4_collisions_per_episode": 0.212, "paper_collisions_per_episode": 0.29,
+                "robotis4_goals_per_100": 123.2, "paper_goals_per_100": 184.07,
+                "tests": {"collisions_below_0.2": False, "goals_at_least_100": True},
+                "adopt_robotis4": False, "n": "3 seeds"}  # fmt: skip
+    (tmp_path / "decision.json").write_text(json.dumps(decision))
+    text = sweeps.reward_validation_sentence(tmp_path)
+    assert "123.2 cans per 100 episodes with 0.212 collisions" in text
+    assert "keeps the paper's (the rule's test failed: collisions below 0.2)" in text
+    (tmp_path / "decision.json").write_text(json.dumps({**decision, "adopt_robotis4": True}))
+    assert "so the config adopts them." in sweeps.reward_validation_sentence(tmp_path)

@@ -150,3 +150,30 @@ def current_points(
         f"run the sweep again (`roughnav sweep dqn_object_search --name {folder.name}`)."
     )
     return (kept if len(kept) else None), text
+
+
+REWARD_VALIDATION = "validation_reward_constants"
+"""The folder (under the quick profile's results) of the validation runs that judged the
+ROBOTIS stage-4 reward constants: its ``decision.json`` comes from its ``decide.py``."""
+
+
+def reward_validation_sentence(folder: Path) -> str:
+    """What the validation runs for the reward constants decided, from ``decision.json`` in
+    ``folder``; "" where it is absent."""
+    path = folder / "decision.json"
+    if not path.is_file():
+        return ""
+    d = json.loads(path.read_text())
+    failed = [name.replace("_", " ") for name, ok in d["tests"].items() if not ok]
+    verdict = (
+        "so the config adopts them"
+        if d["adopt_robotis4"]
+        else f"so the config keeps the paper's (the rule's test failed: {', '.join(failed)})"
+    )
+    return (
+        "The reward constants, judged on validation seeds by the rule in the sweep file: DDQN "
+        f"under ROBOTIS stage 4 reached {d['robotis4_goals_per_100']:.1f} cans per 100 "
+        f"episodes with {d['robotis4_collisions_per_episode']:.3f} collisions per episode, "
+        f"under the paper's {d['paper_goals_per_100']:.1f} with "
+        f"{d['paper_collisions_per_episode']:.3f} ({d['n']}), {verdict}."
+    )
