@@ -425,13 +425,7 @@ for sweep_name, field in sweeps.FIELD_SWEEPS.items():
     shown = {c: 1 for c in reading_table.columns if "goals" in c or "return" in c}
     display(reading_table.round({**shown, **{c: 3 for c in reading_table if "collision" in c}}))
     display(Markdown(sweeps.field_sweep_sentence(reading_table, field, getattr(config, field))))
-display(
-    Markdown(
-        sweeps.reward_validation_sentence(
-            RESULTS_DIR / "dqn_object_search" / "quick" / sweeps.REWARD_VALIDATION
-        )
-    )
-)
+display(Markdown(sweeps.reward_validation_sentence()))
 
 # %% [markdown]
 # ## 7. The paper against ours

@@ -310,3 +310,10 @@ def test_the_reward_validation_sentence_reads_the_decision(tmp_path):
     assert "keeps the paper's (the rule's test failed: collisions below 0.2)" in text
     (tmp_path / "decision.json").write_text(json.dumps({**decision, "adopt_robotis4": True}))
     assert "so the config adopts them." in sweeps.reward_validation_sentence(tmp_path)
+
+
+def test_the_committed_reward_validation_is_where_the_notebook_reads_it():
+    from roughnav.papers.dqn_object_search import sweeps
+
+    assert (sweeps.REWARD_VALIDATION / "decide.py").is_file()
+    assert "so the config keeps the paper's" in sweeps.reward_validation_sentence()

@@ -13,6 +13,7 @@ import pandas as pd
 
 from roughnav.evaluation import interval_estimate
 from roughnav.papers.dqn_object_search.config import NOT_SETUP, DqnObjectSearchConfig
+from roughnav.paths import RESULTS_DIR
 from roughnav.records import read_record
 
 PER_SEED_TABLE = "table3_per_seed.csv"
@@ -152,12 +153,13 @@ def current_points(
     return (kept if len(kept) else None), text
 
 
-REWARD_VALIDATION = "validation_reward_constants"
-"""The folder (under the quick profile's results) of the validation runs that judged the
-ROBOTIS stage-4 reward constants: its ``decision.json`` comes from its ``decide.py``."""
+REWARD_VALIDATION = RESULTS_DIR / "dqn_object_search" / "validation" / "reward_constants"
+"""The validation runs that judged the ROBOTIS stage-4 reward constants (beside the profiles'
+folders, which a run of the notebook replaces): its ``decision.json`` comes from its
+``decide.py``."""
 
 
-def reward_validation_sentence(folder: Path) -> str:
+def reward_validation_sentence(folder: Path = REWARD_VALIDATION) -> str:
     """What the validation runs for the reward constants decided, from ``decision.json`` in
     ``folder``; "" where it is absent."""
     path = folder / "decision.json"

@@ -6,12 +6,19 @@ seeds 100-102 under it has (a) collisions per episode < 0.2, (b) >= 100 cans per
 episodes, and (c) fewer collisions per episode than DDQN under the paper's constants on the
 same validation seeds; all on evaluation seeds 7000 + 10 x seed (5 test runs x 100 episodes
 per agent, the Table 3 protocol), which no notebook run uses. Otherwise keep the paper's.
+
+Run from the repository root (about 16 minutes on the 2-core machine, two agents at a time):
+    .venv/bin/python results/dqn_object_search/validation/reward_constants/validate.py
+It trains into runs/ beside it; the committed record keeps each run's train.json and
+episodes.csv, not its weights.
 """
 import dataclasses, json, sys
 from pathlib import Path
 from roughnav.experiment import run_all, parallel_map
 from roughnav.papers.dqn_object_search import train, evaluate
 from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, reading_of
+
+HERE = Path(__file__).resolve().parent
 
 
 def config_of(r):
@@ -32,7 +39,7 @@ if __name__ == "__main__":
     rewards = sys.argv[1:] or ["paper", "robotis4"]
     specs = []
     for r in rewards:
-        specs += [(r, s) for s in train.run_specs(config_of(r), Path(f"/tmp/val/{r}"))
+        specs += [(r, s) for s in train.run_specs(config_of(r), HERE / "runs" / r)
                   if s.variant == "ddqn"]
     run_all([s for _, s in specs], processes=2, progress=False)
     jobs = [(r, s.seed, str(s.run_dir / "model.zip")) for r, s in specs]
@@ -40,4 +47,4 @@ if __name__ == "__main__":
     out = {f"{r}/{seed}": row for (r, seed, _), row in zip(jobs, rows)}
     for k, v in out.items():
         print(k, v, flush=True)
-    Path("/tmp/val/result.json").write_text(json.dumps(out, indent=1))
+    (HERE / "result.json").write_text(json.dumps(out, indent=1))

@@ -1,6 +1,6 @@
 """Applies the rule of notebooks/dqn_object_search.sweeps.yaml (readings_reward, written
 before these runs) to result.json and writes decision.json. Run from the repository root:
-    .venv/bin/python results/dqn_object_search/quick/validation_reward_constants/decide.py"""
+    .venv/bin/python results/dqn_object_search/validation/reward_constants/decide.py"""
 import json
 from pathlib import Path
 
