@@ -278,7 +278,7 @@ save_table(test_episodes, out, evaluate.PER_EPISODE_TABLE)
 per_run = evaluate.per_test_run(test_episodes)
 save_table(per_run, out, evaluate.PER_RUN_TABLE)
 per_seed = analysis.table3(per_run)
-save_table(per_seed, out, "table3_per_seed")
+save_table(per_seed, out, sweeps.PER_SEED_TABLE)
 display(per_seed.round({"mean": 1, "std": 2, "collision_rate": 3}))
 run = evaluate.RunData(episodes, config.to_dict(), evaluate.test_units(test_episodes))
 measured = {**analysis.test_measurements(run), **analysis.training_measurements(run)}

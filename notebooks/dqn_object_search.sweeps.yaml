@@ -35,6 +35,7 @@ sweeps:
   # collisions per episode than under the paper's constants on the same seeds, all on
   # evaluation seeds 7000 + 10 x seed (5 x 100 episodes each, no notebook run uses them).
   # This sweep's points (the notebook's seeds and test episodes) show, they do not choose.
+  # (The package applies this rule: roughnav.papers.dqn_object_search.sweeps.REWARD_RULE.)
   readings_reward:
     profile: quick
     grid:

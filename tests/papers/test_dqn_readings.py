@@ -265,9 +265,10 @@ def test_a_sweep_tables_collisions_come_from_each_points_per_seed_table(tmp_path
     (folder / "sweep.json").write_text(json.dumps({"points": points}))
     for r, rates in (("paper", (0.3, 0.2, 0.1)), ("robotis4", (0.05, 0.05, 0.05))):
         (folder / f"reward_constants={r}").mkdir()
+        csv = folder / f"reward_constants={r}" / f"{sweeps.PER_SEED_TABLE}.csv"
         pd.DataFrame({"variant": "ddqn", "seed": [0, 1, 2], "mean": 100.0, "std": 1.0,
                       "max": 110, "collision_rate": rates}).to_csv(
-            folder / f"reward_constants={r}" / sweeps.PER_SEED_TABLE, index=False)  # fmt: skip
+            csv, index=False)  # fmt: skip
     collisions = sweeps.point_collisions(folder, "reward_constants")  # robotis1: unfinished
     assert sorted(set(collisions["reward_constants"])) == ["paper", "robotis4"]
     goals = pd.DataFrame({
@@ -317,3 +318,51 @@ def test_the_committed_reward_validation_is_where_the_notebook_reads_it():
 
     assert (sweeps.REWARD_VALIDATION / "decide.py").is_file()
     assert "so the config keeps the paper's" in sweeps.reward_validation_sentence()
+
+
+def _validation(paper, stage4):
+    """A hand-made validation result: (collisions, goals) per seed for each constants."""
+    out = {}
+    for name, runs in (("paper", paper), ("robotis4", stage4)):
+        for seed, (c, g) in zip((100, 101, 102), runs, strict=False):
+            out[f"{name}/{seed}"] = {"collisions_per_episode": c, "goals_per_100": g}
+    return out
+
+
+@pytest.mark.parametrize(
+    ("paper_collisions", "stage4", "adopt", "failed"),
+    [
+        (0.3, ((0.15, 150.0), (0.1, 120.0), (0.2, 130.0)), True, []),  # 0.15 < 0.2, 133 cans
+        (0.3, ((0.25, 150.0), (0.2, 120.0), (0.2, 130.0)), False, ["collisions_below_0.2"]),
+        (0.3, ((0.1, 90.0), (0.1, 100.0), (0.1, 101.0)), False, ["goals_at_least_100"]),  # 97
+        (0.18, ((0.19, 150.0),) * 3, False, ["fewer_collisions_than_paper"]),
+    ],
+)
+def test_the_reward_rule_adopts_stage_4_only_when_every_test_passes(
+    paper_collisions, stage4, adopt, failed
+):
+    from roughnav.papers.dqn_object_search import sweeps
+
+    paper = tuple((paper_collisions, g) for g in (180.0, 170.0, 160.0))
+    decision = sweeps.decide_reward_constants(_validation(paper, stage4))
+    assert decision["adopt_robotis4"] is adopt
+    assert [name for name, ok in decision["tests"].items() if not ok] == failed
+    assert decision["paper_goals_per_100"] == pytest.approx(170.0)
+
+
+def test_the_reward_rule_refuses_runs_on_different_seeds():
+    from roughnav.papers.dqn_object_search import sweeps
+
+    with pytest.raises(ValueError, match="must be the same"):
+        sweeps.decide_reward_constants(_validation(((0.2, 100.0),) * 3, ((0.1, 100.0),) * 2))
+
+
+def test_the_committed_decision_is_the_rule_applied_to_the_committed_result():
+    import json
+
+    from roughnav.papers.dqn_object_search import sweeps
+
+    folder = sweeps.REWARD_VALIDATION
+    decision = json.loads((folder / "decision.json").read_text())
+    again = sweeps.decide_reward_constants(json.loads((folder / "result.json").read_text()))
+    assert {k: decision[k] for k in again} == again

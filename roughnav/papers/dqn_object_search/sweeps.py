@@ -16,9 +16,9 @@ from roughnav.papers.dqn_object_search.config import NOT_SETUP, DqnObjectSearchC
 from roughnav.paths import RESULTS_DIR
 from roughnav.records import read_record
 
-PER_SEED_TABLE = "table3_per_seed.csv"
-"""The per-seed Table 3 rows every sweep point's notebook saves (``variant``, ``seed``,
-``collision_rate`` among them): where a point's collisions are read from."""
+PER_SEED_TABLE = "table3_per_seed"
+"""The name of the per-seed Table 3 rows the notebook saves (``<name>.csv``: ``variant``,
+``seed``, ``collision_rate`` among them): where a sweep point's collisions are read from."""
 
 
 def point_collisions(folder: Path, field: str) -> pd.DataFrame:
@@ -28,7 +28,7 @@ def point_collisions(folder: Path, field: str) -> pd.DataFrame:
     unfinished or made before it was saved, gives no rows)."""
     frames = []
     for point in json.loads((folder / "sweep.json").read_text())["points"]:
-        table = folder / point["name"] / PER_SEED_TABLE
+        table = folder / point["name"] / f"{PER_SEED_TABLE}.csv"
         if not table.is_file():
             continue
         rows = pd.read_csv(table)[["variant", "seed", "collision_rate"]]
@@ -157,6 +157,52 @@ REWARD_VALIDATION = RESULTS_DIR / "dqn_object_search" / "validation" / "reward_c
 """The validation runs that judged the ROBOTIS stage-4 reward constants (beside the profiles'
 folders, which a run of the notebook replaces): its ``decision.json`` comes from its
 ``decide.py``."""
+
+
+REWARD_RULE = {"collisions_below": 0.2, "goals_at_least": 100.0}
+"""The rule for adopting ROBOTIS stage 4's reward constants over the paper's, written in
+``notebooks/dqn_object_search.sweeps.yaml`` (readings_reward) before its validation runs:
+DDQN on the validation seeds under stage 4 has fewer collisions per test episode than
+``collisions_below``, at least ``goals_at_least`` cans per 100 episodes, and fewer collisions
+than under the paper's constants on the same seeds (means over the seeds)."""
+
+
+def decide_reward_constants(result: Mapping[str, Mapping[str, float]]) -> dict[str, Any]:
+    """:data:`REWARD_RULE` applied to the validation runs' ``result`` (keys
+    ``<constants>/<seed>``, ``paper`` and ``robotis4`` for every seed, each with
+    ``collisions_per_episode`` and ``goals_per_100``): the means, each test's outcome and
+    ``adopt_robotis4``, what ``decision.json`` records. A ValueError when either set of
+    constants has no run, or the two were not run on the same seeds."""
+
+    def runs(constants: str) -> dict[str, Mapping[str, float]]:
+        return {k.split("/", 1)[1]: v for k, v in result.items() if k.split("/")[0] == constants}
+
+    paper, stage4 = runs("paper"), runs("robotis4")
+    if not paper or set(paper) != set(stage4):
+        raise ValueError(
+            f"reward validation: paper seeds {sorted(paper)} and robotis4 seeds "
+            f"{sorted(stage4)} must be the same and not empty"
+        )
+
+    def mean(group: dict[str, Mapping[str, float]], key: str) -> float:
+        return sum(float(v[key]) for v in group.values()) / len(group)
+
+    c4, c0 = mean(stage4, "collisions_per_episode"), mean(paper, "collisions_per_episode")
+    g4 = mean(stage4, "goals_per_100")
+    tests = {
+        f"collisions_below_{REWARD_RULE['collisions_below']:g}": c4
+        < REWARD_RULE["collisions_below"],
+        f"goals_at_least_{REWARD_RULE['goals_at_least']:g}": g4 >= REWARD_RULE["goals_at_least"],
+        "fewer_collisions_than_paper": c4 < c0,
+    }
+    return {
+        "robotis4_collisions_per_episode": round(c4, 4),
+        "paper_collisions_per_episode": round(c0, 4),
+        "robotis4_goals_per_100": round(g4, 2),
+        "paper_goals_per_100": round(mean(paper, "goals_per_100"), 2),
+        "tests": tests,
+        "adopt_robotis4": all(tests.values()),
+    }
 
 
 def reward_validation_sentence(folder: Path = REWARD_VALIDATION) -> str:
