@@ -363,10 +363,12 @@ if merged is not None:
 
 # %%
 merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "budget", hint=True)
+budget = None
 if merged is not None:
     budget = analysis.sweep_table(merged, "total_steps")
     save_table(budget, out, "budget_sweep")
     display(budget)
+    print(analysis.budget_sentence(budget))
 
 # %% [markdown]
 # ## 9. The paper against ours
@@ -403,7 +405,7 @@ write_metrics(
     ci=(headline.low, headline.high),
     sweep_metrics=analysis.sweep_rows(test),
 )
-causes = analysis.likely_causes(rows, summary, shares, test, config, paper_config)
+causes = analysis.likely_causes(rows, summary, shares, test, config, paper_config, budget)
 found = [
     verdicts.found_paragraph(
         r, cause=causes.get(r.claim.id), see=analysis.SEEN[r.claim.id.split("_")[0]]

@@ -220,6 +220,26 @@ def test_the_stuck_claim_waits_for_an_agent_that_reaches_half_its_goals():
     assert "under the 50%" in est["stuck_share_of_failures"]
 
 
+@pytest.mark.parametrize(
+    ("big", "ending"),
+    [(0.35, "4 times the budget raised it by 0.25."),
+     (0.05, "4 times the budget did not raise it (-0.05).")],
+)  # fmt: skip
+def test_the_budget_sentence_orders_the_budgets_and_says_what_more_steps_did(big, ending):
+    table = pd.DataFrame(
+        {
+            "total_steps": ["240000", "240000", "60000", "60000"],  # as a merged CSV reads back
+            "policy": ["a3c", "heuristic", "a3c", "heuristic"],
+            "success_100_90": [big, 0.8, 0.1, 0.8],
+            "seeds": [2, 1, 2, 1],
+        }
+    )
+    assert analysis.budget_sentence(table) == (
+        f"The agent's success on 100_90: 0.10 at 60,000 steps (mean of 2 seeds), {big:.2f} at "
+        f"240,000 steps (mean of 2 seeds); the straight-to-goal heuristic's 0.80. {ending}"
+    )
+
+
 def test_the_learner_sentence_reads_both_points_of_the_sweep_table():
     table = pd.DataFrame(
         {
@@ -236,3 +256,29 @@ def test_the_learner_sentence_reads_both_points_of_the_sweep_table():
     assert analysis.learner_sentence(table) == expected
     table["train_conv"] = table["train_conv"].astype(str)  # as a merged CSV reads back
     assert analysis.learner_sentence(table) == expected
+
+
+def test_the_likely_cause_of_a_low_success_names_the_budget_sweeps_largest_point():
+    from types import SimpleNamespace
+
+    from roughnav.papers.a3c_rough_terrain.config import A3cRoughTerrainConfig
+
+    row = SimpleNamespace(claim=SimpleNamespace(id="success_100_90"),
+                          verdict=SimpleNamespace(verdict="not reproduced"))  # fmt: skip
+    test = pd.DataFrame({"policy": ["a3c"] * 4 + ["heuristic"] * 4, "condition": "100_90",
+                         "outcome": ["success", "stuck", "stuck", "timeout"] + ["success"] * 4,
+                         "seed": 0, "steps": 100})  # fmt: skip
+    summary = pd.DataFrame({"episodes": [150, 160], "success (last 50)": [0.0, 0.1]})
+    shares = analysis.outcome_shares(test)
+    quick, paper = A3cRoughTerrainConfig.for_profile("quick"), A3cRoughTerrainConfig()
+    sweep = pd.DataFrame({"total_steps": ["60000", "240000"], "policy": "a3c",
+                          "success_100_90": [0.1, 0.4], "seeds": 2})  # fmt: skip
+    bare = analysis.likely_causes([row], summary, shares, test, quick, paper)["success_100_90"]
+    assert (
+        "it reaches 25% of the 100 m², 90 % test goals (greedy) against the heuristic's 100%"
+        in (bare)
+    )
+    assert "budget sweep" not in bare and bare.endswith("is 'stuck'")
+    cause = analysis.likely_causes([row], summary, shares, test, quick, paper, sweep)
+    assert "; trained on 240,000 steps (the budget sweep) it reaches 40% there;" in cause[
+        "success_100_90"]  # fmt: skip

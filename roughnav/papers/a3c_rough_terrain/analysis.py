@@ -245,10 +245,12 @@ def likely_causes(
     test: pd.DataFrame,
     config: A3cRoughTerrainConfig,
     paper: A3cRoughTerrainConfig,
+    budget_sweep: pd.DataFrame | None = None,
 ) -> dict[str, str]:
     """The likely cause of every claim not reproduced, assembled from the measurements: how
     far training got (its last episodes' success against the heuristic's test success), the
-    budget against the paper's, and how the agent's test episodes end."""
+    budget against the paper's, what the largest point of the budget sweep (its
+    :func:`sweep_table`, where it was run) reached, and how the agent's test episodes end."""
     episodes = int(summary["episodes"].mean()) if len(summary) else 0
     trained = float(summary.filter(like="success (last").mean(axis=None)) if len(summary) else 0.0
 
@@ -273,6 +275,13 @@ def likely_causes(
         f"{paper.total_steps:,} steps), with a {config.lstm_size}-unit LSTM on "
         f"{config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
+    if budget_sweep is not None and len(budget_sweep):
+        a3c = budget_sweep[budget_sweep["policy"] == VARIANT]
+        top = a3c.loc[pd.to_numeric(a3c["total_steps"]).idxmax()]
+        budget += (
+            f"; trained on {int(top['total_steps']):,} steps (the budget sweep) it reaches "
+            f"{top['success_100_90']:.0%} there"
+        )
     causes = {}
     for row in rows:
         if row.verdict.verdict != "not reproduced":
@@ -357,3 +366,27 @@ def learner_sentence(table: pd.DataFrame, cell: str = "success_100_90") -> str:
         for _, row in rows.iterrows()
     ]
     return f"The agent's success on {cell.removeprefix('success_')}, " + "; ".join(parts) + "."
+
+
+def budget_sentence(table: pd.DataFrame, cell: str = "success_100_90") -> str:
+    """What the budget sweep's table shows, in one sentence: the agent's ``cell`` success at
+    each training budget (means over the seeds), the heuristic's beside it, and how much the
+    largest budget changed it against the smallest."""
+    steps = pd.to_numeric(table["total_steps"])
+    a3c = table[table["policy"] == VARIANT].assign(total_steps=steps).sort_values("total_steps")
+    parts = [
+        f"{row[cell]:.2f} at {int(row['total_steps']):,} steps (mean of {int(row['seeds'])} seeds)"
+        for _, row in a3c.iterrows()
+    ]
+    heuristic = table.loc[table["policy"] == "heuristic", cell]
+    text = f"The agent's success on {cell.removeprefix('success_')}: " + ", ".join(parts)
+    if len(heuristic):
+        text += f"; the straight-to-goal heuristic's {float(heuristic.iloc[0]):.2f}"
+    if len(a3c) >= 2:
+        first, last = a3c.iloc[0], a3c.iloc[-1]
+        change = float(last[cell] - first[cell])
+        times = last["total_steps"] / first["total_steps"]
+        text += f". {times:g} times the budget " + (
+            f"raised it by {change:.2f}" if change > 0 else f"did not raise it ({change:+.2f})"
+        )
+    return text + "."
