@@ -55,6 +55,7 @@ from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.experiment import AGENTS_DIR, load_episodes, run_all
 from roughnav.papers.a3c_rough_terrain import analysis, evaluate, figures, train
 from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, POLICIES, condition_name
+from roughnav.paths import sweep_folder
 from roughnav.plotting import save_figure, use_style
 from roughnav.replay import Replay
 from roughnav.results import save_table, write_metrics
@@ -368,7 +369,8 @@ if merged is not None:
     budget = analysis.sweep_table(merged, "total_steps")
     save_table(budget, out, "budget_sweep")
     display(budget)
-    print(analysis.budget_sentence(budget))
+    difference = analysis.budget_difference(sweep_folder("a3c_rough_terrain", profile, "budget"))
+    print(analysis.budget_sentence(budget, difference=difference))
 
 # %% [markdown]
 # ## 9. The paper against ours

@@ -282,3 +282,29 @@ def test_the_likely_cause_of_a_low_success_names_the_budget_sweeps_largest_point
     cause = analysis.likely_causes([row], summary, shares, test, quick, paper, sweep)
     assert "; trained on 240,000 steps (the budget sweep) it reaches 40% there;" in cause[
         "success_100_90"]  # fmt: skip
+
+
+def test_the_budget_difference_bootstraps_the_largest_point_against_the_smallest(tmp_path):
+    points = [{"name": f"total_steps={n}", "parameters": {"total_steps": n}}
+              for n in (60000, 240000, 960000)]  # fmt: skip
+    (tmp_path / "sweep.json").write_text(json.dumps({"points": points}))
+
+    def episodes(successes_per_seed):
+        rows = [{"policy": "a3c", "seed": seed, "condition": "100_90",
+                 "outcome": "success" if k < n else "timeout"}
+                for seed, n in enumerate(successes_per_seed) for k in range(20)]  # fmt: skip
+        return pd.DataFrame(rows)
+
+    (tmp_path / "total_steps=60000").mkdir()
+    episodes([2, 2]).to_csv(tmp_path / "total_steps=60000" / "test_episodes.csv", index=False)
+    assert analysis.budget_difference(tmp_path) is None  # one point finished
+    (tmp_path / "total_steps=240000").mkdir()
+    episodes([12, 14]).to_csv(tmp_path / "total_steps=240000" / "test_episodes.csv", index=False)
+    d = analysis.budget_difference(tmp_path)  # 960000 unfinished: 240000 against 60000
+    assert d.value == pytest.approx(0.65 - 0.10) and 0 < d.low < d.value < d.high
+    table = pd.DataFrame({"total_steps": [60000, 240000], "policy": "a3c",
+                          "success_100_90": [0.10, 0.65], "seeds": 2})  # fmt: skip
+    text = analysis.budget_sentence(table, difference=d)
+    assert "4 times the budget raised it by 0.55, +0.55 [" in text
+    n = "2 seeds × 20 episodes vs 2 seeds × 20 episodes"
+    assert text.endswith(f"over seeds and episodes: {n}), a CI that excludes no change.")

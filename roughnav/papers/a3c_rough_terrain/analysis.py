@@ -5,7 +5,9 @@ the deviations and the likely causes of what is not reproduced.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -275,9 +277,13 @@ def likely_causes(
         f"{paper.total_steps:,} steps), with a {config.lstm_size}-unit LSTM on "
         f"{config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
-    if budget_sweep is not None and len(budget_sweep):
-        a3c = budget_sweep[budget_sweep["policy"] == VARIANT]
-        top = a3c.loc[pd.to_numeric(a3c["total_steps"]).idxmax()]
+    a3c = budget_sweep[budget_sweep["policy"] == VARIANT] if budget_sweep is not None else None
+    top = (
+        a3c.loc[pd.to_numeric(a3c["total_steps"]).idxmax()]
+        if a3c is not None and len(a3c)
+        else None
+    )
+    if top is not None and int(top["total_steps"]) > config.total_steps:
         budget += (
             f"; trained on {int(top['total_steps']):,} steps (the budget sweep) it reaches "
             f"{top['success_100_90']:.0%} there"
@@ -368,10 +374,30 @@ def learner_sentence(table: pd.DataFrame, cell: str = "success_100_90") -> str:
     return f"The agent's success on {cell.removeprefix('success_')}, " + "; ".join(parts) + "."
 
 
-def budget_sentence(table: pd.DataFrame, cell: str = "success_100_90") -> str:
+def budget_difference(folder: Path, condition: str = "100_90") -> Estimate | None:
+    """The agent's success in ``condition`` at the budget sweep's largest finished point minus
+    at its smallest (the sweep in ``folder``; each point's ``test_episodes.csv``), with a
+    two-level bootstrap CI over seeds and test episodes; None before two points have
+    finished."""
+    points = []
+    for point in json.loads((folder / "sweep.json").read_text())["points"]:
+        episodes = folder / point["name"] / "test_episodes.csv"
+        if episodes.is_file():
+            steps = int(point["parameters"]["total_steps"])
+            points.append((steps, groups(pd.read_csv(episodes), VARIANT, condition)))
+    points = sorted((p for p in points if p[1]), key=lambda p: p[0])
+    if len(points) < 2:
+        return None
+    return two_level_difference(points[-1][1], points[0][1])
+
+
+def budget_sentence(
+    table: pd.DataFrame, cell: str = "success_100_90", difference: Estimate | None = None
+) -> str:
     """What the budget sweep's table shows, in one sentence: the agent's ``cell`` success at
     each training budget (means over the seeds), the heuristic's beside it, and how much the
-    largest budget changed it against the smallest."""
+    largest budget changed it against the smallest, with the CI of ``difference`` (from
+    :func:`budget_difference`) where given."""
     steps = pd.to_numeric(table["total_steps"])
     a3c = table[table["policy"] == VARIANT].assign(total_steps=steps).sort_values("total_steps")
     parts = [
@@ -389,4 +415,11 @@ def budget_sentence(table: pd.DataFrame, cell: str = "success_100_90") -> str:
         text += f". {times:g} times the budget " + (
             f"raised it by {change:.2f}" if change > 0 else f"did not raise it ({change:+.2f})"
         )
+        if difference is not None:
+            apart = difference.low > 0 or difference.high < 0
+            text += (
+                f", {difference.value:+.2f} [{difference.low:+.2f}, {difference.high:+.2f}] "
+                f"(95 % CI, two-level bootstrap over seeds and episodes: {difference.n}), "
+                + ("a CI that excludes no change" if apart else "a CI that includes no change")
+            )
     return text + "."
