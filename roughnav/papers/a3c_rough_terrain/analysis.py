@@ -22,6 +22,7 @@ from roughnav.papers.a3c_rough_terrain.config import (
 )
 from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
 from roughnav.papers.a3c_rough_terrain.train import VARIANT
+from roughnav.paths import MANIFEST
 from roughnav.verdicts import Claim, Row, assess_all
 
 STANDING_DEVIATIONS = (
@@ -380,7 +381,7 @@ def budget_difference(folder: Path, condition: str = "100_90") -> Estimate | Non
     two-level bootstrap CI over seeds and test episodes; None before two points have
     finished."""
     points = []
-    for point in json.loads((folder / "sweep.json").read_text())["points"]:
+    for point in json.loads((folder / MANIFEST).read_text())["points"]:
         episodes = folder / point["name"] / "test_episodes.csv"
         if episodes.is_file():
             steps = int(point["parameters"]["total_steps"])

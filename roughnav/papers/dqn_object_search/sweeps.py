@@ -13,7 +13,7 @@ import pandas as pd
 
 from roughnav.evaluation import interval_estimate
 from roughnav.papers.dqn_object_search.config import NOT_SETUP, DqnObjectSearchConfig
-from roughnav.paths import RESULTS_DIR
+from roughnav.paths import MANIFEST, RESULTS_DIR
 from roughnav.records import read_record
 
 PER_SEED_TABLE = "table3_per_seed"
@@ -27,7 +27,7 @@ def point_collisions(folder: Path, field: str) -> pd.DataFrame:
     ``collision_rate``, read from each point's :data:`PER_SEED_TABLE` (a point without it,
     unfinished or made before it was saved, gives no rows)."""
     frames = []
-    for point in json.loads((folder / "sweep.json").read_text())["points"]:
+    for point in json.loads((folder / MANIFEST).read_text())["points"]:
         table = folder / point["name"] / f"{PER_SEED_TABLE}.csv"
         if not table.is_file():
             continue
@@ -136,7 +136,7 @@ def current_points(
         return None, ""
     ref = json.loads(json.dumps(dict(reference), default=list))
     stale: dict[Any, list[str]] = {}
-    for point in json.loads((folder / "sweep.json").read_text())["points"]:
+    for point in json.loads((folder / MANIFEST).read_text())["points"]:
         params = (read_record(folder / point["name"]) or {}).get("parameters", {})
         diff = [n for n in ref if n not in NOT_SETUP and n != field and params.get(n) != ref[n]]
         if diff:
