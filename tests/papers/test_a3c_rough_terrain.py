@@ -222,8 +222,8 @@ def test_the_stuck_claim_waits_for_an_agent_that_reaches_half_its_goals():
 
 @pytest.mark.parametrize(
     ("big", "ending"),
-    [(0.35, "4 times the budget raised it by 0.25."),
-     (0.05, "4 times the budget did not raise it (-0.05).")],
+    [(0.225, "4 times the budget raised it by 0.125."),
+     (0.05, "4 times the budget did not raise it (-0.050).")],
 )  # fmt: skip
 def test_the_budget_sentence_orders_the_budgets_and_says_what_more_steps_did(big, ending):
     table = pd.DataFrame(
@@ -235,8 +235,8 @@ def test_the_budget_sentence_orders_the_budgets_and_says_what_more_steps_did(big
         }
     )
     assert analysis.budget_sentence(table) == (
-        f"The agent's success on 100_90: 0.10 at 60,000 steps (mean of 2 seeds), {big:.2f} at "
-        f"240,000 steps (mean of 2 seeds); the straight-to-goal heuristic's 0.80. {ending}"
+        f"The agent's success on 100_90: 0.100 at 60,000 steps (mean of 2 seeds), {big:.3f} at "
+        f"240,000 steps (mean of 2 seeds); the straight-to-goal heuristic's 0.800. {ending}"
     )
 
 
@@ -250,8 +250,8 @@ def test_the_learner_sentence_reads_both_points_of_the_sweep_table():
         }
     )
     expected = (
-        "The agent's success on 100_90, the whole network trained: 0.05 (mean of 2 seeds); "
-        "the conv branches fixed: 0.70 (mean of 2 seeds)."
+        "The agent's success on 100_90, the whole network trained: 0.050 (mean of 2 seeds); "
+        "the conv branches fixed: 0.700 (mean of 2 seeds)."
     )
     assert analysis.learner_sentence(table) == expected
     table["train_conv"] = table["train_conv"].astype(str)  # as a merged CSV reads back
@@ -305,6 +305,6 @@ def test_the_budget_difference_bootstraps_the_largest_point_against_the_smallest
     table = pd.DataFrame({"total_steps": [60000, 240000], "policy": "a3c",
                           "success_100_90": [0.10, 0.65], "seeds": 2})  # fmt: skip
     text = analysis.budget_sentence(table, difference=d)
-    assert "4 times the budget raised it by 0.55, +0.55 [" in text
+    assert "4 times the budget raised it by 0.550, +0.550 [" in text
     n = "2 seeds × 20 episodes vs 2 seeds × 20 episodes"
     assert text.endswith(f"over seeds and episodes: {n}), a CI that excludes no change.")

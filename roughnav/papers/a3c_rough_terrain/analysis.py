@@ -365,7 +365,7 @@ def learner_sentence(table: pd.DataFrame, cell: str = "success_100_90") -> str:
     a3c = table[table["policy"] == VARIANT]
     trained = a3c["train_conv"].astype(str).str.lower() == "true"  # a bool, or its CSV text
     parts = [
-        f"{label}: {row[cell]:.2f} (mean of {int(row['seeds'])} seeds)"
+        f"{label}: {row[cell]:.3f} (mean of {int(row['seeds'])} seeds)"
         for label, rows in (
             ("the whole network trained", a3c[trained]),
             ("the conv branches fixed", a3c[~trained]),
@@ -402,24 +402,24 @@ def budget_sentence(
     steps = pd.to_numeric(table["total_steps"])
     a3c = table[table["policy"] == VARIANT].assign(total_steps=steps).sort_values("total_steps")
     parts = [
-        f"{row[cell]:.2f} at {int(row['total_steps']):,} steps (mean of {int(row['seeds'])} seeds)"
+        f"{row[cell]:.3f} at {int(row['total_steps']):,} steps (mean of {int(row['seeds'])} seeds)"
         for _, row in a3c.iterrows()
     ]
     heuristic = table.loc[table["policy"] == "heuristic", cell]
     text = f"The agent's success on {cell.removeprefix('success_')}: " + ", ".join(parts)
     if len(heuristic):
-        text += f"; the straight-to-goal heuristic's {float(heuristic.iloc[0]):.2f}"
+        text += f"; the straight-to-goal heuristic's {float(heuristic.iloc[0]):.3f}"
     if len(a3c) >= 2:
         first, last = a3c.iloc[0], a3c.iloc[-1]
         change = float(last[cell] - first[cell])
         times = last["total_steps"] / first["total_steps"]
         text += f". {times:g} times the budget " + (
-            f"raised it by {change:.2f}" if change > 0 else f"did not raise it ({change:+.2f})"
+            f"raised it by {change:.3f}" if change > 0 else f"did not raise it ({change:+.3f})"
         )
         if difference is not None:
             apart = difference.low > 0 or difference.high < 0
             text += (
-                f", {difference.value:+.2f} [{difference.low:+.2f}, {difference.high:+.2f}] "
+                f", {difference.value:+.3f} [{difference.low:+.3f}, {difference.high:+.3f}] "
                 f"(95 % CI, two-level bootstrap over seeds and episodes: {difference.n}), "
                 + ("a CI that excludes no change" if apart else "a CI that includes no change")
             )
