@@ -38,6 +38,10 @@ from roughnav.papers.a3c_rough_terrain.train import POLICY_FILE, VARIANT, make_e
 
 FORWARD, BACKWARD, LEFT, RIGHT = range(4)
 OUTCOMES = ("success", "stuck", "flip", "off_terrain", "timeout")
+VALIDATION_SEED = 800_000
+"""Validation episode k of a cell resets with seed VALIDATION_SEED + k: terrains for choosing a
+setting, disjoint from the test terrains (:data:`TEST_SEED` + k, k < 100,000) and from every
+training seed (``seed * 1000 + rank`` with seed < 800 for the seeds validation trains)."""
 CONDITIONS = tuple(condition_name(s, t) for s in TEST_SIZES_M2 for t in TEST_TRAVERSABILITIES)
 """Table I's cells, ``100_90`` ... ``400_80``: what ``roughnav evaluate --env`` accepts."""
 
@@ -111,9 +115,11 @@ def run_episodes(
     stuck_rule: str = "slip",
     first: int = 0,
     record: bool = False,
+    seed_base: int = TEST_SEED,
 ) -> pd.DataFrame:
     """Test episodes ``first`` .. ``first + n_episodes - 1`` of a Table I cell, episode k on the
-    terrain, start and goal of seed :data:`TEST_SEED` + k (the same for every policy).
+    terrain, start and goal of seed ``seed_base`` + k (the same for every policy; pass
+    :data:`VALIDATION_SEED` to choose a setting on terrains no test uses).
 
     Columns: ``episode``, ``outcome`` (:data:`OUTCOMES`), ``steps``, ``time_s``,
     ``start_distance_m``, ``final_distance_m``, ``path_m`` and ``action_time_s`` (the policy's
@@ -131,10 +137,10 @@ def run_episodes(
     rows, recorded = [], []
     try:
         for k in range(first, first + n_episodes):
-            obs, info = env.reset(seed=TEST_SEED + k)
+            obs, info = env.reset(seed=seed_base + k)
             policy.reset()
             if isinstance(policy, RandomPolicy):
-                policy.reseed(TEST_SEED + k)
+                policy.reseed(seed_base + k)
             s = env.robot.state()
             poses = [(s.x, s.y, s.z, s.yaw)]
             start_distance, act_time, steps = float(info["distance"]), 0.0, 0
