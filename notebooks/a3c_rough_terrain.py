@@ -347,7 +347,7 @@ print(
 # point's test success per cell, the mean over its seeds.
 
 # %%
-merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "learner", hint=True)
+merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "learner", hint=True, config=config)
 if merged is not None:
     learner = analysis.sweep_table(merged, "train_conv")
     save_table(learner, out, "learner_sweep")
@@ -363,7 +363,7 @@ if merged is not None:
 # at this profile (each point's test success per cell, the mean over its seeds).
 
 # %%
-merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "budget", hint=True)
+merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "budget", hint=True, config=config)
 budget = None
 if merged is not None:
     budget = analysis.sweep_table(merged, "total_steps")

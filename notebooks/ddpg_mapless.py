@@ -450,7 +450,9 @@ else:
 # point `speed_floor=test, stage_b_world=b` is the paper's own training, judged in section 9.
 
 # %%
-merged_dev = sweep_merge.load_merged("ddpg_mapless", profile, "deviations", hint=True)
+merged_dev = sweep_merge.load_merged(
+    "ddpg_mapless", profile, "deviations", hint=True, config=config
+)
 deviations = None
 if merged_dev is not None:
     saved = sweep_merge.sweep_folder("ddpg_mapless", profile, "deviations") / "aggregated.csv"
@@ -484,7 +486,7 @@ if merged_dev is not None:
 # if it has been run at this profile.
 
 # %%
-merged = sweep_merge.load_merged("ddpg_mapless", profile, "budget", hint=True)
+merged = sweep_merge.load_merged("ddpg_mapless", profile, "budget", hint=True, config=config)
 budget = None
 if merged is not None:
     saved = sweep_merge.sweep_folder("ddpg_mapless", profile, "budget") / "aggregated.csv"

@@ -376,7 +376,7 @@ Markdown(figures.agreement_caption(agreement))
 
 # %%
 merged, left_out = sweeps.current_points(
-    sweep_merge.load_merged("dqn_object_search", profile, "gamma", hint=True),
+    sweep_merge.load_merged("dqn_object_search", profile, "gamma", hint=True, config=config),
     sweep_folder("dqn_object_search", profile, "gamma"), "gamma", config.to_dict(),
 )  # fmt: skip
 if left_out:
@@ -410,7 +410,7 @@ measured.update(analysis.gamma_measurements(merged))
 # %%
 for sweep_name, field in sweeps.FIELD_SWEEPS.items():
     reading_merged, left_out = sweeps.current_points(
-        sweep_merge.load_merged("dqn_object_search", profile, sweep_name, hint=True),
+        sweep_merge.load_merged("dqn_object_search", profile, sweep_name, hint=True, config=config),
         sweep_folder("dqn_object_search", profile, sweep_name), field, config.to_dict(),
     )  # fmt: skip
     if left_out:

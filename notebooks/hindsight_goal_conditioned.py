@@ -348,7 +348,9 @@ env.close()
 # over seeds of each seed's share of waypoints reached, and of its on-policy smooth share).
 
 # %%
-merged = sweep_merge.load_merged("hindsight_goal_conditioned", profile, "goal_data", hint=True)
+merged = sweep_merge.load_merged(
+    "hindsight_goal_conditioned", profile, "goal_data", hint=True, config=config
+)
 if merged is not None:
     goal_data = merged.pivot_table(
         index="goal_data", columns="metric", values="value"

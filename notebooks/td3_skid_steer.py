@@ -420,7 +420,7 @@ print(f"Of {len(ok)} successful test episodes of {transfer_variant} in {home}, "
 # training in one world; here we read the merged table when it exists at this profile.
 
 # %%
-merged = sweep_merge.load_merged("td3_skid_steer", profile, "envs", hint=True)
+merged = sweep_merge.load_merged("td3_skid_steer", profile, "envs", hint=True, config=config)
 env_sweep = None
 if merged is not None:
     env_sweep = analysis.sweep_table(merged)
@@ -450,7 +450,7 @@ claims = verdicts.claims(facts)
 measured = analysis.claim_estimates(test_episodes, q_seeds, transfer_variant, config.train_worlds)
 rows = analysis.judge_claims(claims, measured, used)
 paper_rows = []  # the paper profile's budgets, where measured: rows of their own
-paper_sweep = sweep_merge.load_merged("td3_skid_steer", "paper", "envs_paper")
+paper_sweep = sweep_merge.load_merged("td3_skid_steer", "paper", "envs_paper", config=paper_config)
 if paper_sweep is not None:
     paper_rows = analysis.judge_claims(
         claims,

@@ -208,6 +208,35 @@ def _move_outputs(tmp: Path, folder: Path) -> None:
             path.unlink()
 
 
+def settings_apart(
+    paper_id: str,
+    profile: str,
+    sweep_name: str,
+    config: Any,
+    results_dir: Path = RESULTS_DIR,
+) -> dict[str, tuple[Any, Any]]:
+    """The settings the sweep's finished points ran with (each point's ``run.json``) that
+    differ from ``config``'s, leaving out those the sweep varies: ``{name: (the first
+    differing point's value, config's value)}``. Empty when every point ran on ``config``'s
+    other settings, or before the sweep has a manifest."""
+    folder = sweep_folder(paper_id, profile, sweep_name, results_dir)
+    if not (folder / MANIFEST).is_file():
+        return {}
+    manifest = read_manifest(folder)
+    varied = set(manifest.get("parameters", ()))
+    ours = json.loads(json.dumps(config.to_dict()))
+    apart: dict[str, tuple[Any, Any]] = {}
+    for point in manifest.get("points", ()):
+        record = folder / point["name"] / "run.json"
+        if not record.is_file():
+            continue
+        ran = json.loads(record.read_text()).get("parameters", {})
+        for name, value in ran.items():
+            if name not in varied and name in ours and value != ours[name]:
+                apart.setdefault(name, (value, ours[name]))
+    return apart
+
+
 def load_merged(
     paper_id: str,
     profile: str,
@@ -215,11 +244,25 @@ def load_merged(
     results_dir: Path = RESULTS_DIR,
     *,
     hint: bool = False,
+    config: Any = None,
 ) -> pd.DataFrame | None:
     """A sweep's merged table (``merged.csv``) for a notebook to read, or None before any;
-    with ``hint`` a missing one prints the command that runs the sweep."""
+    with ``hint`` a missing one prints the command that runs the sweep. With ``config`` (the
+    notebook's), a sweep whose points ran on other settings than the swept ones (see
+    :func:`settings_apart`) prints which, so that a reader does not take its table for this
+    setup's."""
     path = sweep_folder(paper_id, profile, sweep_name, results_dir) / "merged.csv"
     if path.exists():
+        apart = (
+            {}
+            if config is None
+            else settings_apart(paper_id, profile, sweep_name, config, results_dir)
+        )
+        if apart:
+            ran = ", ".join(f"{k}={v!r} (here {ours!r})" for k, (v, ours) in apart.items())
+            print(f"note: the {sweep_name} sweep's points ran with {ran}: its table shows that "
+                  f"setup, not this notebook's; to run it on this one: roughnav sweep {paper_id} "
+                  f"--name {sweep_name} --profile {profile}")  # fmt: skip
         return pd.read_csv(path)
     if hint:
         print(f"no merged {sweep_name} sweep at profile {profile!r} yet; run: "

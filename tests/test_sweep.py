@@ -475,3 +475,37 @@ def test_load_merged_before_any_run_hints_how_to_run_the_sweep(tmp_path, capsys)
         "no merged gamma sweep at profile 'smoke' yet; run: "
         "roughnav sweep sweep_toy --name gamma --profile smoke"
     )
+
+
+def test_a_sweep_run_on_other_settings_is_named_when_a_notebook_reads_it(tmp_path, capsys):
+    folder = tmp_path / "sweep_toy/smoke/sweeps/gamma"
+    points = [{"name": f"gamma={g}", "parameters": {"gamma": g}} for g in (0.9, 0.99)]
+    folder.mkdir(parents=True)
+    (folder / "sweep.json").write_text(json.dumps({"parameters": ["gamma"], "points": points}))
+    pd.DataFrame({"gamma": [0.9], "metric": ["score"], "value": [1.0]}).to_csv(
+        folder / "merged.csv", index=False
+    )
+    config = ToyConfig.for_profile("smoke")
+    for g, label in ((0.9, "a"), (0.99, "b")):  # the second point ran with another label
+        (folder / f"gamma={g}").mkdir()
+        ran = {**config.to_dict(), "gamma": g, "label": label}
+        (folder / f"gamma={g}" / "run.json").write_text(json.dumps({"parameters": ran}))
+    # the swept gamma differs from the config's at one point and is not reported
+    assert sweep_merge.settings_apart("sweep_toy", "smoke", "gamma", config, tmp_path) == {
+        "label": ("b", "a")
+    }
+    same = dataclasses.replace(config, label="b")
+    assert sweep_merge.settings_apart("sweep_toy", "smoke", "gamma", same, tmp_path) == {
+        "label": ("a", "b")
+    }
+    assert sweep_merge.load_merged("sweep_toy", "smoke", "gamma", tmp_path) is not None
+    assert capsys.readouterr().out == ""  # no config given: nothing to compare
+    sweep_merge.load_merged("sweep_toy", "smoke", "gamma", tmp_path, config=config)
+    assert capsys.readouterr().out.strip() == (
+        "note: the gamma sweep's points ran with label='b' (here 'a'): its table shows that "
+        "setup, not this notebook's; to run it on this one: roughnav sweep sweep_toy --name "
+        "gamma --profile smoke"
+    )
+    (folder / "gamma=0.99" / "run.json").unlink()  # an unfinished point says nothing
+    assert sweep_merge.settings_apart("sweep_toy", "smoke", "gamma", config, tmp_path) == {}
+    assert sweep_merge.settings_apart("sweep_toy", "smoke", "nope", config, tmp_path) == {}
