@@ -1,14 +1,17 @@
-"""What a notebook writes into its results folder: tables, metrics, the headline number."""
+"""What a notebook writes into its results folder: tables, metrics, the headline number; and
+which points of a sweep it reads ran on its own setup."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import json
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
-from roughnav.records import write_json_atomic
+from roughnav.paths import MANIFEST
+from roughnav.records import read_record, write_json_atomic
 
 METRICS_FILE = "metrics.json"
 
@@ -62,3 +65,30 @@ def write_metrics(
         )
     write_json_atomic(out_path(out_dir, METRICS_FILE), data)
     return data
+
+
+def points_apart(
+    folder: Path,
+    reference: Mapping[str, Any],
+    varied: Iterable[str] = (),
+    ignore: Iterable[str] = (),
+) -> dict[str, dict[str, tuple[Any, Any]]]:
+    """The finished points of the sweep in ``folder`` (its manifest's points with a run record)
+    that ran on other settings than ``reference`` (a config's ``to_dict()``), the swept
+    ``varied`` fields and the ``ignore``d ones aside: ``{point name: {field: (the point's
+    value, reference's)}}``, a field the point's record lacks read as None. Empty before the
+    sweep has a manifest, and when every finished point ran on ``reference``'s setup."""
+    if not (folder / MANIFEST).is_file():
+        return {}
+    ours = json.loads(json.dumps(dict(reference), default=list))
+    skip = set(varied) | set(ignore)
+    apart: dict[str, dict[str, tuple[Any, Any]]] = {}
+    for point in json.loads((folder / MANIFEST).read_text()).get("points", ()):
+        record = read_record(folder / point["name"])
+        if record is None:
+            continue
+        ran = record.get("parameters", {})
+        diff = {n: (ran.get(n), v) for n, v in ours.items() if n not in skip and ran.get(n) != v}
+        if diff:
+            apart[point["name"]] = diff
+    return apart

@@ -28,7 +28,7 @@ from roughnav.paths import MANIFEST, RESULTS_DIR, sweep_folder
 from roughnav.plotting import save_figure, use_style
 from roughnav.records import read_record, remove_stale_temporaries
 from roughnav.registry import Paper
-from roughnav.results import METRICS_FILE, save_table
+from roughnav.results import METRICS_FILE, points_apart, save_table
 
 # --- merging ----------------------------------------------------------------------------------
 
@@ -215,25 +215,18 @@ def settings_apart(
     config: Any,
     results_dir: Path = RESULTS_DIR,
 ) -> dict[str, tuple[Any, Any]]:
-    """The settings the sweep's finished points ran with (each point's ``run.json``) that
-    differ from ``config``'s, leaving out those the sweep varies: ``{name: (the first
-    differing point's value, config's value)}``. Empty when every point ran on ``config``'s
-    other settings, or before the sweep has a manifest."""
+    """The settings the sweep's finished points ran with that differ from ``config``'s,
+    leaving out those the sweep varies: ``{name: (the first differing point's value,
+    config's value)}`` (:func:`roughnav.results.points_apart`, over every point). Empty when
+    every point ran on ``config``'s other settings, or before the sweep has a manifest."""
     folder = sweep_folder(paper_id, profile, sweep_name, results_dir)
     if not (folder / MANIFEST).is_file():
         return {}
-    manifest = read_manifest(folder)
-    varied = set(manifest.get("parameters", ()))
-    ours = json.loads(json.dumps(config.to_dict()))
+    varied = read_manifest(folder).get("parameters", ())
     apart: dict[str, tuple[Any, Any]] = {}
-    for point in manifest.get("points", ()):
-        record = folder / point["name"] / "run.json"
-        if not record.is_file():
-            continue
-        ran = json.loads(record.read_text()).get("parameters", {})
-        for name, value in ran.items():
-            if name not in varied and name in ours and value != ours[name]:
-                apart.setdefault(name, (value, ours[name]))
+    for diff in points_apart(folder, config.to_dict(), varied).values():
+        for name, values in diff.items():
+            apart.setdefault(name, values)
     return apart
 
 

@@ -17,7 +17,7 @@ from roughnav.cli import main
 from roughnav.config import ParameterError
 from roughnav.evaluation import aggregate
 from roughnav.papers.dqn_object_search import analysis as dqn_analysis
-from roughnav.results import write_metrics
+from roughnav.results import points_apart, write_metrics
 
 CALLS = "SWEEP_TEST_CALLS"
 
@@ -506,6 +506,11 @@ def test_a_sweep_run_on_other_settings_is_named_when_a_notebook_reads_it(tmp_pat
         "setup, not this notebook's; to run it on this one: roughnav sweep sweep_toy --name "
         "gamma --profile smoke"
     )
+    older = {k: v for k, v in config.to_dict().items() if k != "label"}  # before the field
+    (folder / "gamma=0.99" / "run.json").write_text(json.dumps({"parameters": older}))
+    assert points_apart(folder, config.to_dict(), ["gamma"]) == {
+        "gamma=0.99": {"label": (None, "a")}
+    }
     (folder / "gamma=0.99" / "run.json").unlink()  # an unfinished point says nothing
     assert sweep_merge.settings_apart("sweep_toy", "smoke", "gamma", config, tmp_path) == {}
     assert sweep_merge.settings_apart("sweep_toy", "smoke", "nope", config, tmp_path) == {}

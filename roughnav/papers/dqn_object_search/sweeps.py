@@ -14,7 +14,7 @@ import pandas as pd
 from roughnav.evaluation import interval_estimate
 from roughnav.papers.dqn_object_search.config import NOT_SETUP, DqnObjectSearchConfig
 from roughnav.paths import MANIFEST, RESULTS_DIR
-from roughnav.records import read_record
+from roughnav.results import points_apart
 
 PER_SEED_TABLE = "table3_per_seed"
 """The name of the per-seed Table 3 rows the notebook saves (``<name>.csv``: ``variant``,
@@ -134,13 +134,9 @@ def current_points(
     fields they differ in), "" where none is. None where no point is current."""
     if merged is None:
         return None, ""
-    ref = json.loads(json.dumps(dict(reference), default=list))
-    stale: dict[Any, list[str]] = {}
-    for point in json.loads((folder / MANIFEST).read_text())["points"]:
-        params = (read_record(folder / point["name"]) or {}).get("parameters", {})
-        diff = [n for n in ref if n not in NOT_SETUP and n != field and params.get(n) != ref[n]]
-        if diff:
-            stale[point["parameters"][field]] = diff
+    names = {p["name"]: p for p in json.loads((folder / MANIFEST).read_text())["points"]}
+    apart = points_apart(folder, reference, (field,), NOT_SETUP)
+    stale = {names[name]["parameters"][field]: sorted(diff) for name, diff in apart.items()}
     if not stale:
         return merged, ""
     kept = merged[~merged[field].isin(list(stale))]
