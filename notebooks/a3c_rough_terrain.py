@@ -355,6 +355,15 @@ if merged is not None:
     print(analysis.learner_sentence(learner))
 
 # %% [markdown]
+# The entropy weight ζ stayed at the paper's 0.01. Session 18's pilots had it at 0.001
+# reaching more goals greedily, on one seed. Validation runs
+# (`results/a3c_rough_terrain/validation/entropy`: three validation seeds per weight, judged
+# on validation terrains by a rule written before they ran) decided:
+
+# %%
+print(analysis.entropy_validation_sentence())
+
+# %% [markdown]
 # ### More training: the budget sweep
 #
 # How success grows with the training budget is a sweep over `total_steps` —

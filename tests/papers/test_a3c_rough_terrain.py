@@ -308,3 +308,45 @@ def test_the_budget_difference_bootstraps_the_largest_point_against_the_smallest
     assert "4 times the budget raised it by 0.550, +0.550 [" in text
     n = "2 seeds × 20 episodes vs 2 seeds × 20 episodes"
     assert text.endswith(f"over seeds and episodes: {n}), a CI that excludes no change.")
+
+
+def _validation(successes):
+    """Validation episodes: ``successes[coef]`` lists each seed's successes out of 10."""
+    rows = [{"entropy_coef": coef, "seed": 500 + k, "outcome": "success" if e < n else "stuck"}
+            for coef, per_seed in successes.items() for k, n in enumerate(per_seed)
+            for e in range(10)]  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+@pytest.mark.parametrize(
+    ("successes", "adopt"),
+    [({0.01: [1, 1, 1], 0.001: [3, 2, 2]}, True),  # +0.133, higher on 3 of 3
+     ({0.01: [1, 1, 1], 0.001: [2, 2, 1]}, False),  # higher on 2, but +0.067 < 0.10
+     ({0.01: [1, 1, 1], 0.001: [6, 1, 0]}, False),  # +0.133, but higher on 1 of 3
+     ({0.01: [3, 3, 3], 0.001: [1, 1, 1]}, False)],  # worse
+)  # fmt: skip
+def test_the_entropy_rule_adopts_only_a_gain_of_a_tenth_on_most_seeds(successes, adopt):
+    d = analysis.decide_entropy(_validation(successes))
+    assert d["adopt"] is adopt
+    assert d["entropy_coef_for_quick"] == (0.001 if adopt else 0.01)
+    expected = np.mean(successes[0.001]) / 10 - np.mean(successes[0.01]) / 10
+    assert d["gain"] == pytest.approx(expected)
+    assert d["difference_ci"]["low"] <= d["gain"] <= d["difference_ci"]["high"]
+
+
+def test_the_entropy_rule_refuses_weights_trained_on_different_seeds():
+    episodes = _validation({0.01: [1, 1, 1], 0.001: [2, 2, 2]})
+    episodes.loc[episodes["entropy_coef"] == 0.001, "seed"] += 10
+    with pytest.raises(ValueError, match="same seeds"):
+        analysis.decide_entropy(episodes)
+
+
+def test_the_committed_entropy_decision_is_the_rule_applied_to_its_episodes():
+    folder = analysis.ENTROPY_VALIDATION
+    committed = json.loads((folder / "result.json").read_text())
+    committed.pop("wall_seconds_per_run")
+    assert analysis.decide_entropy(pd.read_csv(folder / "validation_episodes.csv")) == committed
+    text = analysis.entropy_validation_sentence()
+    assert text.startswith("The entropy weight, judged on validation seeds by a rule written")
+    assert text.endswith("so quick keeps the paper's 0.01.") != committed["adopt"]
+    assert analysis.entropy_validation_sentence(folder / "nope") == ""

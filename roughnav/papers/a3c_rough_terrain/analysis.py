@@ -22,7 +22,7 @@ from roughnav.papers.a3c_rough_terrain.config import (
 )
 from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
 from roughnav.papers.a3c_rough_terrain.train import VARIANT
-from roughnav.paths import MANIFEST
+from roughnav.paths import MANIFEST, RESULTS_DIR
 from roughnav.verdicts import Claim, Row, assess_all
 
 STANDING_DEVIATIONS = (
@@ -424,3 +424,80 @@ def budget_sentence(
                 + ("a CI that excludes no change" if apart else "a CI that includes no change")
             )
     return text + "."
+
+
+ENTROPY_VALIDATION = RESULTS_DIR / "a3c_rough_terrain" / "validation" / "entropy"
+"""The validation runs that judged an entropy weight of 0.001 for quick (beside the profiles'
+folders, which a run of the notebook replaces): ``validate.py`` trains them and applies
+:func:`decide_entropy` to their ``validation_episodes.csv``, writing ``result.json``."""
+
+ENTROPY_RULE = {"candidate": 0.001, "current": 0.01, "gain_at_least": 0.10, "seeds_higher": 2}
+"""The rule for giving quick an entropy weight of 0.001 in place of the paper's 0.01, written
+in ``validate.py`` before its runs: the greedy success on validation terrains, the mean over
+the validation seeds, is at least ``gain_at_least`` above the current weight's, and higher
+on at least ``seeds_higher`` of the seeds."""
+
+
+def decide_entropy(episodes: pd.DataFrame) -> dict[str, Any]:
+    """:data:`ENTROPY_RULE` applied to validation episodes (columns ``entropy_coef``,
+    ``seed``, ``outcome``; the same seeds under both weights): the per-seed and mean
+    success, the gain, the seeds it is higher on, a two-level bootstrap CI of the difference
+    (reported, not used by the rule) and the decision.
+
+    Raises:
+        ValueError: when the two weights were trained on different seeds.
+    """
+    new, old = ENTROPY_RULE["candidate"], ENTROPY_RULE["current"]
+    success = episodes.assign(success=(episodes["outcome"] == "success").astype(float))
+    per_seed = success.groupby(["entropy_coef", "seed"])["success"].mean().unstack("seed")
+    if per_seed.isna().any().any():
+        raise ValueError("episodes: both entropy weights need the same seeds")
+    gain = float(per_seed.loc[new].mean() - per_seed.loc[old].mean())
+    wins = int((per_seed.loc[new] > per_seed.loc[old]).sum())
+
+    def arrays(coef: float) -> list[np.ndarray]:
+        part = success[success["entropy_coef"] == coef]
+        return [g["success"].to_numpy() for _, g in part.groupby("seed")]
+
+    ci = two_level_difference(arrays(new), arrays(old))
+    adopt = gain >= ENTROPY_RULE["gain_at_least"] and wins >= ENTROPY_RULE["seeds_higher"]
+    return {
+        "success_per_seed": {
+            str(c): {str(s): float(v) for s, v in per_seed.loc[c].items()} for c in (old, new)
+        },
+        "mean_success": {str(c): float(per_seed.loc[c].mean()) for c in (old, new)},
+        "gain": gain,
+        "seeds_higher": wins,
+        "difference_ci": {
+            "value": ci.value,
+            "low": ci.low,
+            "high": ci.high,
+            "n": ci.n,
+            "method": ci.method,
+        },
+        "rule": f"adopt {new} if gain >= {ENTROPY_RULE['gain_at_least']} and higher on >= "
+        f"{ENTROPY_RULE['seeds_higher']} of {per_seed.shape[1]} seeds",
+        "adopt": bool(adopt),
+        "entropy_coef_for_quick": new if adopt else old,
+    }
+
+
+def entropy_validation_sentence(folder: Path = ENTROPY_VALIDATION) -> str:
+    """What the entropy-weight validation decided, from ``result.json`` in ``folder``; ""
+    where it is absent."""
+    path = folder / "result.json"
+    if not path.is_file():
+        return ""
+    d = json.loads(path.read_text())
+    new, old = str(ENTROPY_RULE["candidate"]), str(ENTROPY_RULE["current"])
+    ci = d["difference_ci"]
+    seeds = len(d["success_per_seed"][old])
+    verdict = "so quick adopts it" if d["adopt"] else f"so quick keeps the paper's {old}"
+    return (
+        f"The entropy weight, judged on validation seeds by a rule written before the runs "
+        f"({d['rule']}): greedy success on validation terrains (100 m² at 90 and 80 %) "
+        f"{d['mean_success'][new]:.3f} with zeta = {new} against {d['mean_success'][old]:.3f} "
+        f"with {old}, a difference of {ci['value']:+.3f} [{ci['low']:+.3f}, {ci['high']:+.3f}] "
+        f"(95 % CI, two-level bootstrap: {ci['n']}), higher on {d['seeds_higher']} of {seeds} "
+        f"seeds, {verdict}."
+    )

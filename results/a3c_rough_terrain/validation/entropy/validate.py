@@ -9,7 +9,10 @@ traversability: 40 episodes per agent, terrains no test uses),
       with 0.01 on the same seeds, and
   (b) a higher success on at least two of the three seeds.
 Otherwise quick keeps 0.01 (the paper's). The two-level bootstrap CI of the difference is
-reported beside the decision, not used by it.
+reported beside the decision, not used by it. (The rule ran here as a local function; after
+the runs it moved, unchanged, into the package as
+roughnav.papers.a3c_rough_terrain.analysis.decide_entropy, and a test checks that it gives the
+committed result.json from the committed validation_episodes.csv.)
 
 Run from the repository root (about 30 minutes on the 2-core machine, one agent at a time,
 its two workers on the two cores):
@@ -23,12 +26,11 @@ import dataclasses
 import json
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from roughnav.evaluation import two_level_difference
 from roughnav.experiment import parallel_map, run_all
 from roughnav.papers.a3c_rough_terrain import train
+from roughnav.papers.a3c_rough_terrain.analysis import decide_entropy
 from roughnav.papers.a3c_rough_terrain.config import A3cRoughTerrainConfig
 from roughnav.papers.a3c_rough_terrain.evaluate import VALIDATION_SEED, load_policy, run_episodes
 from roughnav.papers.a3c_rough_terrain.train import POLICY_FILE, VARIANT
@@ -38,7 +40,6 @@ SEEDS = (500, 501, 502)
 COEFS = (0.01, 0.001)
 CELLS = ((100, 0.9), (100, 0.8))
 EPISODES = 20
-MARGIN = 0.10
 
 
 def config_of(coef: float) -> A3cRoughTerrainConfig:
@@ -56,40 +57,6 @@ def judge(job: tuple) -> pd.DataFrame:
     return table.assign(entropy_coef=coef, seed=seed, cell=f"{size}_{round(trav * 100)}")
 
 
-def decide(episodes: pd.DataFrame) -> dict:
-    """The rule above, applied to the validation episodes."""
-    success = episodes.assign(success=(episodes["outcome"] == "success").astype(float))
-    per_seed = success.groupby(["entropy_coef", "seed"])["success"].mean().unstack("seed")
-    new, old = per_seed.loc[0.001], per_seed.loc[0.01]
-    gain = float(new.mean() - old.mean())
-    wins = int((new > old).sum())
-
-    def arrays(coef: float) -> list[np.ndarray]:
-        part = success[success["entropy_coef"] == coef]
-        return [g["success"].to_numpy() for _, g in part.groupby("seed")]
-
-    ci = two_level_difference(arrays(0.001), arrays(0.01))
-    adopt = gain >= MARGIN and wins >= 2
-    return {
-        "success_per_seed": {
-            str(c): {str(s): float(v) for s, v in per_seed.loc[c].items()} for c in COEFS
-        },
-        "mean_success": {str(c): float(per_seed.loc[c].mean()) for c in COEFS},
-        "gain": gain,
-        "seeds_higher": wins,
-        "difference_ci": {
-            "value": ci.value,
-            "low": ci.low,
-            "high": ci.high,
-            "n": ci.n,
-            "method": ci.method,
-        },
-        "rule": f"adopt 0.001 if gain >= {MARGIN} and higher on >= 2 of {len(SEEDS)} seeds",
-        "adopt": bool(adopt),
-        "entropy_coef_for_quick": 0.001 if adopt else 0.01,
-    }
-
-
 if __name__ == "__main__":
     specs = [(c, s) for c in COEFS for s in train.run_specs(config_of(c), HERE / "runs" / str(c))]
     run_all([s for _, s in specs], processes=2, progress=False)
@@ -97,7 +64,7 @@ if __name__ == "__main__":
             for c, s in specs for size, trav in CELLS]  # fmt: skip
     episodes = pd.concat(parallel_map(judge, jobs, processes=2, progress=False))
     episodes.to_csv(HERE / "validation_episodes.csv", index=False)
-    result = decide(episodes)
+    result = decide_entropy(episodes)
     result["wall_seconds_per_run"] = {
         f"{c}/{s.seed}": json.loads((s.run_dir / "train.json").read_text())["wall_seconds"]
         for c, s in specs
