@@ -60,7 +60,7 @@ def run(
     started, t0 = now(), time.perf_counter()
     rows = []
     for env_id in env_ids or register_envs():
-        n = max(steps // 10, 100) if "Rough" in env_id else steps
+        n = max(steps // 10, 100) if "Rough" in env_id or "OffRoad" in env_id else steps
         single = time_env_steps(env_id, n)
         two = time_two_processes(env_id, n)
         floor = single["floor_us"]

@@ -75,6 +75,14 @@ PRESETS: tuple[EnvPreset, ...] = (
         "heightfield each episode at 70-90 % traversability; 4 primitives, eq. 4, flips, "
         "stuck and time-out as terminal states",
     ),
+    EnvPreset(
+        "roughnav/OffRoadNav-v0",
+        "roughnav.envs.offroad:OffRoadNavEnv",
+        300,
+        description="Manderson et al. off-road driving: a 1:5 buggy on a 20 m terrain of "
+        "smooth, medium, rough and obstacle patches; 4 grey camera frames and the waypoint; "
+        "steering at a fixed throttle; IMU-measured terrain classes",
+    ),
 )
 
 

@@ -1,5 +1,5 @@
 """Off-road driving on classed ground (Manderson et al., hindsight paper), registered as
-``roughnav/OffRoadNav-v0`` when this module is imported.
+``roughnav/OffRoadNav-v0`` with the other presets (:data:`roughnav.envs.PRESETS`).
 
 Parts: the :class:`~roughnav.sim.robots.CarLike` 1:5 buggy, ground from
 :func:`~roughnav.sim.terrain.generate_classed_terrain` (smooth, medium and rough patches and
@@ -384,7 +384,3 @@ class OffRoadNavEnv(NavEnv):
 
     def _render_frame(self) -> np.ndarray:
         return self.world.rgb_top_down(extent=self.size_m)
-
-
-if ENV_ID not in gym.registry:
-    gym.register(ENV_ID, entry_point=f"{__name__}:OffRoadNavEnv", max_episode_steps=300)

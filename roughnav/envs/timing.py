@@ -98,6 +98,7 @@ def floor_calls(env: Any) -> dict[str, Callable[[], object]]:
 
         calls["detector"] = detect
     camera = getattr(env, "camera", None)
+    camera = getattr(camera, "depth", camera)  # a GroundCamera shades its DepthCamera's rays
     if camera is not None and camera.raymarch is not None:
         vfov = float(np.degrees(camera.vfov))
 

@@ -31,6 +31,10 @@ ALLOWED_WARNINGS = (
     "observation elevation is an image but its `dtype` is (float32)",
     "observation space depth is an image but the upper and lower bounds are not in [0, 255]",
     "observation space elevation is an image but the upper and lower bounds are not in [0, 255]",
+    # The off-road camera frames are grey levels in [0, 1] for the hindsight paper's terrain
+    # model (roughnav.models), not for SB3's NatureCNN.
+    "observation image is an image but its `dtype` is (float32)",
+    "observation space image is an image but the upper and lower bounds are not in [0, 255]",
 )
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import gymnasium as gym
@@ -147,12 +146,13 @@ def test_bad_arguments_are_refused():
         OffRoadNavEnv(size_m=4.0)
 
 
-def test_the_docstring_has_the_gymnasium_sections_and_a_row_per_observation():
-    # the env registers itself from its module, so it is not among roughnav.envs.PRESETS,
-    # whose docstrings tests/envs/test_docs.py checks; the same checks here
-    from test_docs import first_table, missing_sections, sections  # the checks of test_docs
+def test_the_bench_floor_times_the_physics_and_the_cameras_ray_march():
+    from roughnav.envs.timing import floor_calls
 
-    doc = inspect.cleandoc(OffRoadNavEnv.__doc__)
-    assert not missing_sections(doc)
-    rows = first_table(sections(doc)["Observation Space"])
-    assert [r[0] for r in rows] == ["image", "goal"] and all(len(r) == 4 for r in rows)
+    env = gym.make("roughnav/OffRoadNav-v0", image_size=(32, 18)).unwrapped
+    env.reset(seed=4)
+    calls = floor_calls(env)
+    assert sorted(calls) == ["depth_frame", "physics"]
+    depth = calls["depth_frame"]()
+    assert depth.shape == (18, 32) and np.all((depth > 0) & (depth <= env.camera.depth.far))
+    env.close()

@@ -51,6 +51,7 @@ NON_DEFAULT = {
         "max_steps": 50,
         "forward_speed": 0.4,
     },
+    "roughnav/OffRoadNav-v0": {"image_size": (32, 18), "frames": 2, "throttle": 0.4},
 }
 
 
