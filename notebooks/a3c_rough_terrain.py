@@ -347,12 +347,16 @@ print(
 # point's test success per cell, the mean over its seeds.
 
 # %%
+policy_hashes = {s.seed: s.record()["artifacts"][train.POLICY_FILE] for s in specs}
 merged = sweep_merge.load_merged("a3c_rough_terrain", profile, "learner", hint=True, config=config)
 if merged is not None:
     learner = analysis.sweep_table(merged, "train_conv")
     save_table(learner, out, "learner_sweep")
     display(learner)
     print(analysis.learner_sentence(learner))
+    print(analysis.own_point_sentence(sweep_folder("a3c_rough_terrain", profile, "learner"),
+                                      learner, "train_conv", config.train_conv, test,
+                                      policy_hashes))  # fmt: skip
 
 # %% [markdown]
 # The entropy weight ζ stayed at the paper's 0.01. Session 18's pilots had it at 0.001
@@ -380,6 +384,9 @@ if merged is not None:
     display(budget)
     difference = analysis.budget_difference(sweep_folder("a3c_rough_terrain", profile, "budget"))
     print(analysis.budget_sentence(budget, difference=difference))
+    print(analysis.own_point_sentence(sweep_folder("a3c_rough_terrain", profile, "budget"),
+                                      budget, "total_steps", config.total_steps, test,
+                                      policy_hashes))  # fmt: skip
 
 # %% [markdown]
 # ## 9. The paper against ours

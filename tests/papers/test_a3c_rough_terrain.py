@@ -350,3 +350,36 @@ def test_the_committed_entropy_decision_is_the_rule_applied_to_its_episodes():
     assert text.startswith("The entropy weight, judged on validation seeds by a rule written")
     assert text.endswith("so quick keeps the paper's 0.01.") != committed["adopt"]
     assert analysis.entropy_validation_sentence(folder / "nope") == ""
+
+
+def test_a_sweep_point_at_the_notebooks_own_setting_is_named_same_agents_or_another_training(
+    tmp_path,
+):
+    points = [{"name": f"total_steps={n}", "parameters": {"total_steps": n}}
+              for n in (60000, 240000)]  # fmt: skip
+    (tmp_path / "sweep.json").write_text(json.dumps({"points": points}))
+    for seed in (0, 1):
+        agent = tmp_path / "total_steps=60000" / "agents" / "a3c" / f"seed{seed}"
+        agent.mkdir(parents=True)
+        record = {"seed": seed, "artifacts": {"policy.pt": f"old{seed}"}}
+        (agent / "train.json").write_text(json.dumps(record))
+    table = pd.DataFrame({"total_steps": [60000, 240000], "policy": "a3c",
+                          "success_100_90": [0.10, 0.225], "seeds": 2})  # fmt: skip
+    test = pd.DataFrame({"policy": "a3c", "condition": "100_90", "seed": [0] * 4 + [1] * 4,
+                         "outcome": ["success"] + ["stuck"] * 7})  # fmt: skip
+
+    def sentence(hashes, value=60000):
+        return analysis.own_point_sentence(tmp_path, table, "total_steps", value, test, hashes)
+
+    assert sentence({0: "old0", 1: "old1"}) == (
+        "The sweep's `total_steps` = 60000 point is this notebook's own run, the same agents."
+    )
+    other = sentence({0: "new0", 1: "new1"})
+    assert other.startswith(
+        "The sweep's `total_steps` = 60000 point is this notebook's "
+        "configuration trained at another time (other agents, the same "
+        "seeds): success on 100_90 0.100 there against 0.125 here."
+    )
+    assert "seeds [0, 1]" in sentence({0: "new0"})
+    assert sentence({0: "old0", 1: "old1"}, value=120000) == ""  # no point at this budget
+    assert sentence({0: "old0", 1: "old1"}, value=240000) == ""  # a point without agents yet

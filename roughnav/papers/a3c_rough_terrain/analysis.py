@@ -426,6 +426,48 @@ def budget_sentence(
     return text + "."
 
 
+def own_point_sentence(
+    folder: Path,
+    table: pd.DataFrame,
+    grid: str,
+    value: Any,
+    test: pd.DataFrame,
+    policy_hashes: Mapping[int, str],
+    condition: str = "100_90",
+) -> str:
+    """What the point of the sweep in ``folder`` at ``grid`` = ``value`` (the notebook's own
+    setting; ``table`` is the sweep's :func:`sweep_table`) is to this run: the same agents
+    (every seed's ``policy.pt`` hash equals ``policy_hashes``, this run's per seed), or
+    another training of the same configuration, whose success in ``condition`` is set
+    beside this run's (``test``): asynchronous workers do not repeat a training exactly.
+    "" where the sweep has no finished point there."""
+    wanted = str(value).lower()
+    points = json.loads((folder / MANIFEST).read_text())["points"]
+    name = next((p["name"] for p in points if str(p["parameters"].get(grid)).lower() == wanted),
+                None)  # fmt: skip
+    if name is None or not (folder / name / "agents" / VARIANT).is_dir():
+        return ""
+    theirs = {}
+    for record in sorted((folder / name / "agents" / VARIANT).glob("seed*/train.json")):
+        data = json.loads(record.read_text())
+        theirs[int(data["seed"])] = data["artifacts"]["policy.pt"]
+    rows = table[(table["policy"] == VARIANT) & (table[grid].astype(str).str.lower() == wanted)]
+    if rows.empty:
+        return ""
+    there = float(rows.iloc[0][f"success_{condition}"])
+    label = f"`{grid}` = {str(value).lower() if isinstance(value, bool) else value}"
+    if theirs == dict(policy_hashes):
+        return f"The sweep's {label} point is this notebook's own run, the same agents."
+    here = float(np.mean([g.mean() for g in groups(test, VARIANT, condition)]))
+    seeds = "the same seeds" if set(theirs) == set(policy_hashes) else f"seeds {sorted(theirs)}"
+    return (
+        f"The sweep's {label} point is this notebook's configuration trained at another time "
+        f"(other agents, {seeds}): success on {condition} {there:.3f} there against "
+        f"{here:.3f} here. Asynchronous workers do not repeat a training exactly, so two "
+        f"trainings of one configuration differ by the learner's run-to-run spread."
+    )
+
+
 ENTROPY_VALIDATION = RESULTS_DIR / "a3c_rough_terrain" / "validation" / "entropy"
 """The validation runs that judged an entropy weight of 0.001 for quick (beside the profiles'
 folders, which a run of the notebook replaces): ``validate.py`` trains them and applies
