@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from roughnav.evaluation import Estimate, two_level_bootstrap, two_level_difference
+from roughnav.evaluation import Estimate, seed_groups, two_level_bootstrap, two_level_difference
 from roughnav.papers.a3c_rough_terrain.config import (
     TEST_SIZES_M2,
     TEST_TRAVERSABILITIES,
@@ -21,7 +21,7 @@ from roughnav.papers.a3c_rough_terrain.config import (
     condition_name,
 )
 from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
-from roughnav.papers.a3c_rough_terrain.train import VARIANT
+from roughnav.papers.a3c_rough_terrain.train import POLICY_FILE, VARIANT
 from roughnav.paths import MANIFEST, RESULTS_DIR
 from roughnav.verdicts import Claim, Row, assess_all
 
@@ -450,7 +450,7 @@ def own_point_sentence(
     theirs = {}
     for record in sorted((folder / name / "agents" / VARIANT).glob("seed*/train.json")):
         data = json.loads(record.read_text())
-        theirs[int(data["seed"])] = data["artifacts"]["policy.pt"]
+        theirs[int(data["seed"])] = data["artifacts"][POLICY_FILE]
     rows = table[(table["policy"] == VARIANT) & (table[grid].astype(str).str.lower() == wanted)]
     if rows.empty:
         return ""
@@ -496,12 +496,8 @@ def decide_entropy(episodes: pd.DataFrame) -> dict[str, Any]:
         raise ValueError("episodes: both entropy weights need the same seeds")
     gain = float(per_seed.loc[new].mean() - per_seed.loc[old].mean())
     wins = int((per_seed.loc[new] > per_seed.loc[old]).sum())
-
-    def arrays(coef: float) -> list[np.ndarray]:
-        part = success[success["entropy_coef"] == coef]
-        return [g["success"].to_numpy() for _, g in part.groupby("seed")]
-
-    ci = two_level_difference(arrays(new), arrays(old))
+    by_coef = {c: seed_groups(success[success["entropy_coef"] == c], "success") for c in (new, old)}
+    ci = two_level_difference(by_coef[new], by_coef[old])
     adopt = gain >= ENTROPY_RULE["gain_at_least"] and wins >= ENTROPY_RULE["seeds_higher"]
     return {
         "success_per_seed": {
