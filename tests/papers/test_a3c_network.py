@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from roughnav.papers.a3c_rough_terrain.network import N_ACTIONS, TerrainA3CNet
+from roughnav.papers.a3c_rough_terrain.network import N_ACTIONS, TerrainA3CNet, encode_orientation
 
 
 def obs(size=84, cells=84, seed=0):
@@ -80,3 +80,30 @@ def test_the_batched_unroll_gives_the_numbers_of_step_after_step():
         step_logits, value, s = net.step(obs, s)
         torch.testing.assert_close(logits[t], step_logits)
         torch.testing.assert_close(values[t], value)
+
+
+def test_sincos_reads_a_goal_just_behind_the_same_on_both_sides_of_the_wrap():
+    left, right = torch.tensor([[0.1, -0.2, 0.999]]), torch.tensor([[0.1, -0.2, -0.999]])
+    ahead = encode_orientation(torch.tensor([[0.0, 0.0, 0.0]]), "sincos")
+    torch.testing.assert_close(ahead, torch.tensor([[0.0, 0.0, 0.0, 1.0]]))
+    a, b = encode_orientation(left, "sincos"), encode_orientation(right, "sincos")
+    torch.testing.assert_close(a[:, :2], left[:, :2])
+    assert abs(a[0, 3] + 1) < 1e-4 and abs(b[0, 3] + 1) < 1e-4  # cos(+-0.999 pi) ~ -1
+    assert (a - b).abs().max() < 0.01  # 2 * sin(0.001 pi) apart, not 2 as the raw angles
+    torch.testing.assert_close(encode_orientation(left, "angle"), left)
+
+
+def test_the_orientation_skip_feeds_the_encoded_orientation_to_the_lstm():
+    plain = TerrainA3CNet(32, 48, 16, (8, 8, 16, 16))
+    skip = TerrainA3CNet(32, 48, 16, (8, 8, 16, 16), bearing_encoding="sincos",
+                         orientation_skip=True)  # fmt: skip
+    assert skip.orientation.in_features == 4
+    assert skip.lstm.input_size == plain.lstm.input_size + 4
+    o = {k: torch.as_tensor(v).unsqueeze(0) for k, v in obs(32, 48).items()}
+    x = skip.features(o["depth"], o["elevation"], o["orientation"])
+    torch.testing.assert_close(x[0, -4:], encode_orientation(o["orientation"], "sincos")[0])
+
+
+def test_an_unknown_bearing_encoding_is_a_clear_error():
+    with pytest.raises(ValueError, match="bearing_encoding: unknown 'degrees'"):
+        TerrainA3CNet(32, 48, 16, bearing_encoding="degrees")

@@ -479,31 +479,51 @@ in ``validate.py`` before its runs: the greedy success on validation terrains, t
 the validation seeds, is at least ``gain_at_least`` above the current weight's, and higher
 on at least ``seeds_higher`` of the seeds."""
 
+ORIENTATION_VALIDATION = RESULTS_DIR / "a3c_rough_terrain" / "validation" / "orientation"
+"""The validation runs that judged how quick's network reads the orientation (the goal
+bearing as its sine and cosine, and the orientation straight into the LSTM as well):
+``validate.py`` trains them, takes the current reading's agents from the entropy validation
+(:data:`ENTROPY_VALIDATION`'s 0.01 weight, quick's settings on the same seeds) and applies
+:func:`decide_setting` with :data:`ORIENTATION_RULE`, writing ``result.json``."""
 
-def decide_entropy(episodes: pd.DataFrame) -> dict[str, Any]:
-    """:data:`ENTROPY_RULE` applied to validation episodes (columns ``entropy_coef``,
-    ``seed``, ``outcome``; the same seeds under both weights): the per-seed and mean
-    success, the gain, the seeds it is higher on, a two-level bootstrap CI of the difference
-    (reported, not used by the rule) and the decision.
+ORIENTATION_RULE = {
+    "candidate": "sincos+skip",
+    "current": "angle",
+    "gain_at_least": 0.10,
+    "seeds_higher": 2,
+}
+"""The rule for quick to read the orientation as ``bearing_encoding = "sincos"`` with
+``orientation_skip = True`` ("sincos+skip") in place of the paper's angles through the
+orientation layer alone ("angle"), written in its ``validate.py`` before its runs: the same
+test as :data:`ENTROPY_RULE`."""
+
+
+def decide_setting(episodes: pd.DataFrame, column: str, rule: dict[str, Any]) -> dict[str, Any]:
+    """``rule`` (``candidate`` and ``current`` values of ``column``, ``gain_at_least``,
+    ``seeds_higher``) applied to validation episodes (columns ``column``, ``seed``,
+    ``outcome``; the same seeds under both values): the per-seed and mean greedy success,
+    the gain, the seeds the candidate is higher on, a two-level bootstrap CI of the
+    difference (reported, not used by the rule) and the decision (``adopt`` and
+    ``<column>_for_quick``).
 
     Raises:
-        ValueError: when the two weights were trained on different seeds.
+        ValueError: when the two values were trained on different seeds.
     """
-    new, old = ENTROPY_RULE["candidate"], ENTROPY_RULE["current"]
+    new, old = rule["candidate"], rule["current"]
     success = episodes.assign(success=(episodes["outcome"] == "success").astype(float))
-    per_seed = success.groupby(["entropy_coef", "seed"])["success"].mean().unstack("seed")
-    if per_seed.isna().any().any():
-        raise ValueError("episodes: both entropy weights need the same seeds")
+    per_seed = success.groupby([column, "seed"])["success"].mean().unstack("seed")
+    if per_seed.isna().any().any() or not {new, old} <= set(per_seed.index):
+        raise ValueError(f"episodes: both {column} values need the same seeds")
     gain = float(per_seed.loc[new].mean() - per_seed.loc[old].mean())
     wins = int((per_seed.loc[new] > per_seed.loc[old]).sum())
-    by_coef = {c: seed_groups(success[success["entropy_coef"] == c], "success") for c in (new, old)}
-    ci = two_level_difference(by_coef[new], by_coef[old])
-    adopt = gain >= ENTROPY_RULE["gain_at_least"] and wins >= ENTROPY_RULE["seeds_higher"]
+    by_value = {v: seed_groups(success[success[column] == v], "success") for v in (new, old)}
+    ci = two_level_difference(by_value[new], by_value[old])
+    adopt = gain >= rule["gain_at_least"] and wins >= rule["seeds_higher"]
     return {
         "success_per_seed": {
-            str(c): {str(s): float(v) for s, v in per_seed.loc[c].items()} for c in (old, new)
+            str(v): {str(s): float(x) for s, x in per_seed.loc[v].items()} for v in (old, new)
         },
-        "mean_success": {str(c): float(per_seed.loc[c].mean()) for c in (old, new)},
+        "mean_success": {str(v): float(per_seed.loc[v].mean()) for v in (old, new)},
         "gain": gain,
         "seeds_higher": wins,
         "difference_ci": {
@@ -513,11 +533,20 @@ def decide_entropy(episodes: pd.DataFrame) -> dict[str, Any]:
             "n": ci.n,
             "method": ci.method,
         },
-        "rule": f"adopt {new} if gain >= {ENTROPY_RULE['gain_at_least']} and higher on >= "
-        f"{ENTROPY_RULE['seeds_higher']} of {per_seed.shape[1]} seeds",
+        "rule": f"adopt {new} if gain >= {rule['gain_at_least']} and higher on >= "
+        f"{rule['seeds_higher']} of {per_seed.shape[1]} seeds",
         "adopt": bool(adopt),
-        "entropy_coef_for_quick": new if adopt else old,
+        f"{column}_for_quick": new if adopt else old,
     }
+
+
+def decide_entropy(episodes: pd.DataFrame) -> dict[str, Any]:
+    """:data:`ENTROPY_RULE` applied to validation episodes (column ``entropy_coef``): see
+    :func:`decide_setting`."""
+    try:
+        return decide_setting(episodes, "entropy_coef", ENTROPY_RULE)
+    except ValueError:
+        raise ValueError("episodes: both entropy weights need the same seeds") from None
 
 
 def entropy_validation_sentence(folder: Path = ENTROPY_VALIDATION) -> str:

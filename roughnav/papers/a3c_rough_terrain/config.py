@@ -29,6 +29,10 @@ STUCK_SECONDS = 5.0
 0.8 rad/s, 3.9 s)."""
 STUCK_RULES = ("slip", "displacement")
 """The env's ways of telling "stuck" (:data:`roughnav.envs.terrain_a3c.STUCK_RULES`)."""
+BEARING_ENCODINGS = ("angle", "sincos")
+"""How the network reads the orientation's goal bearing: ``angle``, as the env gives it
+(bearing / pi, the paper's three angles), or ``sincos``, its sine and cosine (roll, pitch,
+sin, cos: a goal behind the robot reads the same on both sides of the +-pi wrap)."""
 MAX_STEPS = 600
 """n_m, the steps after which an episode ends as a time-out (Sec. III-C)."""
 TEST_SEED = 900_000
@@ -126,6 +130,20 @@ class A3cRoughTerrainConfig(PaperConfig):
         "branches' features, moved by every update, swamp the goal bearing in 60k steps)",
         budget=True,
     )
+    bearing_encoding: str = param(
+        "angle",
+        "how the network reads the goal bearing: 'angle' (bearing / pi, as the env gives it) "
+        "or 'sincos' (its sine and cosine, continuous across the wrap behind the robot)",
+        "Sec. III-B-3: the orientation's three angles (the paper's 'angle')",
+        budget=True,
+        choices=BEARING_ENCODINGS,
+    )
+    orientation_skip: bool = param(
+        False,
+        "whether the encoded orientation also enters the LSTM directly, beside the conv features",
+        "Fig. 2: only through the orientation layer added to the elevation features (False)",
+        budget=True,
+    )
     rms_alpha: float = param(
         0.99, "RMSprop's decay of its squared-gradient average", "unstated; Mnih", above=0, below=1
     )
@@ -219,6 +237,8 @@ class A3cRoughTerrainParams(TrainParams):
     elevation_cells: int
     lstm_size: int
     train_conv: bool
+    bearing_encoding: str
+    orientation_skip: bool
     t_max: int
     gamma: float
     entropy_coef: float

@@ -24,8 +24,20 @@ import numpy as np
 import torch
 from torch import nn
 
+from roughnav.papers.a3c_rough_terrain.config import BEARING_ENCODINGS
+
 N_ACTIONS = 4
 """Forward, backward, turn left, turn right (Sec. III-B)."""
+
+
+def encode_orientation(orientation: torch.Tensor, encoding: str) -> torch.Tensor:
+    """The orientation layer's input for ``orientation`` (B, 3): roll / pi, pitch / pi and
+    the goal bearing / pi, as they are (``angle``) or with the bearing as its sine and cosine
+    (``sincos``, (B, 4))."""
+    if encoding == "angle":
+        return orientation
+    bearing = orientation[:, 2:3] * np.pi
+    return torch.cat([orientation[:, :2], torch.sin(bearing), torch.cos(bearing)], dim=1)
 
 
 def conv_stack(
@@ -59,6 +71,10 @@ class TerrainA3CNet(nn.Module):
             keeps them at their (seeded) random initialisation, fixed random features: the
             gradient then reaches only the orientation layer, the merge layer, the LSTM and
             the heads (the paper trains them all).
+        bearing_encoding: :data:`BEARING_ENCODINGS` (the paper's: ``angle``).
+        orientation_skip: whether the encoded orientation also goes straight into the LSTM
+            beside the conv features (Fig. 2 has it only through the orientation layer added
+            to the elevation features).
     """
 
     def __init__(
@@ -68,8 +84,16 @@ class TerrainA3CNet(nn.Module):
         lstm_size: int = 256,
         filters: tuple[int, ...] = (32, 32, 64, 64),
         train_conv: bool = True,
+        bearing_encoding: str = "angle",
+        orientation_skip: bool = False,
     ) -> None:
         super().__init__()
+        if bearing_encoding not in BEARING_ENCODINGS:
+            raise ValueError(
+                f"bearing_encoding: unknown {bearing_encoding!r}; allowed: "
+                + ", ".join(BEARING_ENCODINGS)
+            )
+        self.bearing_encoding, self.orientation_skip = bearing_encoding, orientation_skip
         self.depth_size, self.elevation_size, self.lstm_size = depth_size, elevation_size, lstm_size
         self.depth = conv_stack(1, filters, (5, 4, 3, 3), (2, 2, 1, 1))
         self.elevation = conv_stack(1, filters, (7, 6, 5, 4), (2, 2, 1, 1))
@@ -81,10 +105,12 @@ class TerrainA3CNet(nn.Module):
             e = _probe(self.elevation, elevation_size, "elevation_size")
         self.volume = tuple(e.shape[1:])
         """The elevation branch's output (channels, height, width): the orientation's shape."""
-        self.orientation = nn.Linear(3, int(np.prod(self.volume)))
+        n_orientation = 3 if bearing_encoding == "angle" else 4
+        self.orientation = nn.Linear(n_orientation, int(np.prod(self.volume)))
         channels = self.volume[0]
         self.merge = nn.Sequential(nn.Conv2d(channels, channels, 3, padding=1), nn.ReLU())
         features = d[0].numel() + int(np.prod(self.volume))
+        features += n_orientation if orientation_skip else 0
         self.lstm = nn.LSTMCell(features, lstm_size)
         self.actor = nn.Linear(lstm_size, N_ACTIONS)
         self.critic = nn.Linear(lstm_size, 1)
@@ -97,9 +123,11 @@ class TerrainA3CNet(nn.Module):
     ) -> torch.Tensor:
         """The LSTM's input for a batch: ``depth`` (B, 1, H, W), ``elevation`` (B, 1, c, c),
         ``orientation`` (B, 3)."""
-        e = self.elevation(elevation) + self.orientation(orientation).view(-1, *self.volume)
+        o = encode_orientation(orientation, self.bearing_encoding)
+        e = self.elevation(elevation) + self.orientation(o).view(-1, *self.volume)
         merged = self.merge(e)
-        return torch.cat([self.depth(depth).flatten(1), merged.flatten(1)], dim=1)
+        parts = [self.depth(depth).flatten(1), merged.flatten(1)]
+        return torch.cat([*parts, o] if self.orientation_skip else parts, dim=1)
 
     def step(
         self, obs: dict[str, Any], state: tuple[torch.Tensor, torch.Tensor]

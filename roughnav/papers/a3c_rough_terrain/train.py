@@ -70,6 +70,8 @@ def run_params(config: A3cRoughTerrainConfig) -> A3cRoughTerrainParams:
         elevation_cells=config.elevation_cells,
         lstm_size=config.lstm_size,
         train_conv=config.train_conv,
+        bearing_encoding=config.bearing_encoding,
+        orientation_skip=config.orientation_skip,
         t_max=config.t_max,
         gamma=config.gamma,
         entropy_coef=config.entropy_coef,
@@ -128,6 +130,8 @@ def network_kwargs(p: A3cRoughTerrainParams) -> dict[str, Any]:
         "elevation_size": p.elevation_cells,
         "lstm_size": p.lstm_size,
         "train_conv": p.train_conv,
+        "bearing_encoding": p.bearing_encoding,
+        "orientation_skip": p.orientation_skip,
     }
 
 
