@@ -126,10 +126,20 @@ config.table()
 #    for the choice and not results) trained the whole network at 7e-4 and 20 and reached
 #    no goal greedily; with the branches fixed, the same learner reached some. The `learner`
 #    sweep below shows the two on the notebook's own seeds.
-# 6. **Optimiser.** RMSprop with ε = 1e-5 (unstated in the paper; Mnih et al.'s 0.1 damps
+# 6. **How the network reads the orientation.** At `quick` (and `smoke`) the network reads
+#    the goal bearing as its sine and cosine, not as the angle, and the encoded orientation
+#    also enters the LSTM directly beside the conv features, besides Fig. 2's orientation
+#    layer added to the elevation features (`bearing_encoding`, `orientation_skip`). Read as
+#    an angle, a goal just behind on the left (+0.999 π) and one just behind on the right
+#    (−0.999 π) are the two most different inputs although they need the same turn; a probe
+#    of session 19's agents (in the validation folder's README, evidence for the choice and
+#    not a result) found them turning away from a goal behind them and dithering across
+#    that wrap until the time-out. The change was adopted by a rule on validation seeds
+#    (below, after the learner sweep); `paper` keeps the paper's reading.
+# 7. **Optimiser.** RMSprop with ε = 1e-5 (unstated in the paper; Mnih et al.'s 0.1 damps
 #    every step whose gradient RMS is below 0.1, and eq. 4's rewards are small); gradient
 #    norms clipped at 40 (unstated; common A3C practice).
-# 7. **Seeds.** The paper reports one training; we train several seeds and judge with a
+# 8. **Seeds.** The paper reports one training; we train several seeds and judge with a
 #    two-level bootstrap over seeds and test episodes.
 #
 # The deviations every measurement of this profile carries (each verdict of section 9 names
@@ -366,6 +376,14 @@ if merged is not None:
 
 # %%
 print(analysis.entropy_validation_sentence())
+
+# %% [markdown]
+# Deviation 6, the network's reading of the orientation, was judged the same way
+# (`results/a3c_rough_terrain/validation/orientation`: the current reading's agents are the
+# entropy validation's 0.01-weight agents, the same seeds and terrains):
+
+# %%
+print(analysis.orientation_validation_sentence())
 
 # %% [markdown]
 # ### More training: the budget sweep

@@ -348,7 +348,7 @@ def test_the_committed_entropy_decision_is_the_rule_applied_to_its_episodes():
     assert analysis.decide_entropy(pd.read_csv(folder / "validation_episodes.csv")) == committed
     text = analysis.entropy_validation_sentence()
     assert text.startswith("The entropy weight, judged on validation seeds by a rule written")
-    assert text.endswith("so quick keeps the paper's 0.01.") != committed["adopt"]
+    assert ("so quick keeps the paper's 0.01" in text) != committed["adopt"]
     assert analysis.entropy_validation_sentence(folder / "nope") == ""
 
 
@@ -383,3 +383,41 @@ def test_a_sweep_point_at_the_notebooks_own_setting_is_named_same_agents_or_anot
     assert "seeds [0, 1]" in sentence({0: "new0"})
     assert sentence({0: "old0", 1: "old1"}, value=120000) == ""  # no point at this budget
     assert sentence({0: "old0", 1: "old1"}, value=240000) == ""  # a point without agents yet
+
+
+def test_the_setting_rule_judges_any_column_by_its_rule():
+    episodes = _validation({0.01: [1, 1, 1], 0.001: [3, 2, 2]})
+    episodes["orientation"] = episodes.pop("entropy_coef").map(
+        {0.01: "angle", 0.001: "sincos+skip"}
+    )
+    d = analysis.decide_setting(episodes, "orientation", analysis.ORIENTATION_RULE)
+    assert d["adopt"] and d["orientation_for_quick"] == "sincos+skip"
+    assert d["gain"] == pytest.approx(0.4 / 3) and d["seeds_higher"] == 3
+    stricter = {**analysis.ORIENTATION_RULE, "gain_at_least": 0.2}
+    assert not analysis.decide_setting(episodes, "orientation", stricter)["adopt"]
+    with pytest.raises(ValueError, match="both orientation values need the same seeds"):
+        analysis.decide_setting(episodes[episodes["orientation"] == "angle"], "orientation",
+                                analysis.ORIENTATION_RULE)  # fmt: skip
+
+
+def test_the_orientation_reading_is_a_deviation_only_where_it_is_not_the_papers():
+    paper = registry.resolve("a3c_rough_terrain", "paper")
+    assert not any("deviation 6" in d for d in analysis.deviations(paper, paper))
+    ours = dataclasses.replace(paper, bearing_encoding="sincos", orientation_skip=True)
+    (line,) = [d for d in analysis.deviations(ours, paper) if "deviation 6" in d]
+    assert line.endswith("bearing_encoding sincos vs angle, orientation_skip yes vs no")
+
+
+def test_the_committed_orientation_decision_is_the_rule_applied_to_its_episodes():
+    folder = analysis.ORIENTATION_VALIDATION
+    committed = json.loads((folder / "result.json").read_text())
+    committed.pop("wall_seconds_per_run")
+    episodes = pd.read_csv(folder / "validation_episodes.csv")
+    assert analysis.decide_setting(episodes, "orientation", analysis.ORIENTATION_RULE) == committed
+    quick = registry.resolve("a3c_rough_terrain", "quick")
+    adopted = (quick.bearing_encoding, quick.orientation_skip) == ("sincos", True)
+    assert adopted == committed["adopt"]  # quick follows the decision
+    text = analysis.orientation_validation_sentence()
+    assert text.startswith("How the network reads the orientation, judged on validation seeds")
+    assert ("so quick adopts it" in text) == committed["adopt"]
+    assert analysis.orientation_validation_sentence(folder / "nope") == ""

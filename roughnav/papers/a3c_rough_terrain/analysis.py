@@ -44,6 +44,8 @@ BUDGET_FIELDS = (
     "physics_hz",
     "eval_episodes",
 )
+READING_FIELDS = ("bearing_encoding", "orientation_skip")
+"""The config fields of how the network reads the orientation (deviation 6)."""
 
 
 def deviations(config: A3cRoughTerrainConfig, paper: A3cRoughTerrainConfig) -> list[str]:
@@ -59,12 +61,24 @@ def deviations(config: A3cRoughTerrainConfig, paper: A3cRoughTerrainConfig) -> l
         out.append(
             f"this profile's budget vs the paper profile's (deviation 5): {', '.join(smaller)}"
         )
+    reading = [
+        f"{name} {_text(getattr(config, name))} vs {_text(getattr(paper, name))}"
+        for name in READING_FIELDS
+        if getattr(config, name) != getattr(paper, name)
+    ]
+    if reading:
+        out.append(
+            f"the network's reading of the orientation vs the paper's (deviation 6): "
+            f"{', '.join(reading)}"
+        )
     return out
 
 
 def _text(value: Any) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
+    if isinstance(value, str):
+        return value
     if isinstance(value, tuple):
         return f"{len(value)}" if value and isinstance(value[0], int) else str(value)
     return f"{value:,}" if isinstance(value, int) else f"{value:g}"
@@ -549,22 +563,46 @@ def decide_entropy(episodes: pd.DataFrame) -> dict[str, Any]:
         raise ValueError("episodes: both entropy weights need the same seeds") from None
 
 
-def entropy_validation_sentence(folder: Path = ENTROPY_VALIDATION) -> str:
-    """What the entropy-weight validation decided, from ``result.json`` in ``folder``; ""
-    where it is absent."""
+def validation_sentence(
+    folder: Path, rule: dict[str, Any], subject: str, labels: tuple[str, str]
+) -> str:
+    """What a validation by ``rule`` decided, from ``result.json`` in ``folder`` ("" where it
+    is absent): ``subject`` names what was judged, ``labels`` the candidate and the current
+    setting as the sentence calls them."""
     path = folder / "result.json"
     if not path.is_file():
         return ""
     d = json.loads(path.read_text())
-    new, old = str(ENTROPY_RULE["candidate"]), str(ENTROPY_RULE["current"])
+    new, old = str(rule["candidate"]), str(rule["current"])
     ci = d["difference_ci"]
     seeds = len(d["success_per_seed"][old])
-    verdict = "so quick adopts it" if d["adopt"] else f"so quick keeps the paper's {old}"
+    verdict = "so quick adopts it" if d["adopt"] else f"so quick keeps {labels[1]}"
+    if ci["low"] <= 0 <= ci["high"]:
+        verdict += " (the CI includes no difference: the rule decides, not the CI)"
     return (
-        f"The entropy weight, judged on validation seeds by a rule written before the runs "
+        f"{subject}, judged on validation seeds by a rule written before the runs "
         f"({d['rule']}): greedy success on validation terrains (100 m² at 90 and 80 %) "
-        f"{d['mean_success'][new]:.3f} with zeta = {new} against {d['mean_success'][old]:.3f} "
-        f"with {old}, a difference of {ci['value']:+.3f} [{ci['low']:+.3f}, {ci['high']:+.3f}] "
-        f"(95 % CI, two-level bootstrap: {ci['n']}), higher on {d['seeds_higher']} of {seeds} "
-        f"seeds, {verdict}."
+        f"{d['mean_success'][new]:.3f} with {labels[0]} against {d['mean_success'][old]:.3f} "
+        f"with {labels[1]}, a difference of {ci['value']:+.3f} [{ci['low']:+.3f}, "
+        f"{ci['high']:+.3f}] (95 % CI, two-level bootstrap: {ci['n']}), higher on "
+        f"{d['seeds_higher']} of {seeds} seeds, {verdict}."
     )
+
+
+def entropy_validation_sentence(folder: Path = ENTROPY_VALIDATION) -> str:
+    """What the entropy-weight validation decided (:func:`validation_sentence`)."""
+    new, old = ENTROPY_RULE["candidate"], ENTROPY_RULE["current"]
+    return validation_sentence(folder, ENTROPY_RULE, "The entropy weight",
+                               (f"zeta = {new}", f"the paper's {old}"))  # fmt: skip
+
+
+def orientation_validation_sentence(folder: Path = ORIENTATION_VALIDATION) -> str:
+    """What the validation of the network's orientation reading decided
+    (:func:`validation_sentence`)."""
+    return validation_sentence(
+        folder,
+        ORIENTATION_RULE,
+        "How the network reads the orientation",
+        ("the bearing as its sine and cosine, also fed straight into the LSTM",
+         "the paper's angles through the orientation layer alone"),
+    )  # fmt: skip

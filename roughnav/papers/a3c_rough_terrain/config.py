@@ -134,14 +134,17 @@ class A3cRoughTerrainConfig(PaperConfig):
         "angle",
         "how the network reads the goal bearing: 'angle' (bearing / pi, as the env gives it) "
         "or 'sincos' (its sine and cosine, continuous across the wrap behind the robot)",
-        "Sec. III-B-3: the orientation's three angles (the paper's 'angle')",
+        "Sec. III-B-3: the orientation's three angles (the paper's 'angle'); quick 'sincos' "
+        "(stated as a deviation, adopted by a validation rule: results/a3c_rough_terrain/"
+        "validation/orientation)",
         budget=True,
         choices=BEARING_ENCODINGS,
     )
     orientation_skip: bool = param(
         False,
         "whether the encoded orientation also enters the LSTM directly, beside the conv features",
-        "Fig. 2: only through the orientation layer added to the elevation features (False)",
+        "Fig. 2: only through the orientation layer added to the elevation features (False); "
+        "quick True (stated as a deviation, with bearing_encoding 'sincos')",
         budget=True,
     )
     rms_alpha: float = param(
@@ -200,6 +203,8 @@ class A3cRoughTerrainConfig(PaperConfig):
             "depth_size": 32,
             "elevation_cells": 48,
             "lstm_size": 16,
+            "bearing_encoding": "sincos",
+            "orientation_skip": True,
             "physics_hz": 60.0,
             "eval_episodes": 2,
         },
@@ -213,6 +218,8 @@ class A3cRoughTerrainConfig(PaperConfig):
             "t_max": 20,
             "learning_rate": 7e-4,
             "train_conv": False,
+            "bearing_encoding": "sincos",
+            "orientation_skip": True,
             "physics_hz": 60.0,
             "eval_episodes": 20,
         },
