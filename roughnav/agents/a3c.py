@@ -101,6 +101,10 @@ class A3CSettings:
     """RMSprop's epsilon (unstated; Mnih et al.: 0.1)."""
     max_grad_norm: float = 40.0
     """Each worker's gradient norm is clipped to this (unstated; common A3C practice)."""
+    gae_lambda: float = 1.0
+    """Lambda of the policy step's advantage, generalised advantage estimation (Schulman et
+    al. 2016) within the segment; 1.0 is eq. 2's ``R_t - V(s_t)`` exactly. The value step's
+    target stays eq. 2's return at every lambda."""
 
     def __post_init__(self) -> None:
         checks = {
@@ -112,6 +116,7 @@ class A3CSettings:
             "rms_alpha": 0.0 < self.rms_alpha < 1.0,
             "rms_eps": self.rms_eps > 0.0,
             "max_grad_norm": self.max_grad_norm > 0.0,
+            "gae_lambda": 0.0 <= self.gae_lambda <= 1.0,
         }
         for name, ok in checks.items():
             value = getattr(self, name)
@@ -144,6 +149,21 @@ def n_step_returns(rewards: list[float], bootstrap: float, gamma: float) -> list
     return out[::-1]
 
 
+def gae_advantages(
+    rewards: list[float], values: list[float], bootstrap: float, gamma: float, lam: float
+) -> list[float]:
+    """Generalised advantage estimates of a segment: ``A_t = sum_k (gamma lam)^k delta_{t+k}``
+    with ``delta_t = r_t + gamma V(s_{t+1}) - V(s_t)`` and ``V(s_T)`` the bootstrap; at
+    ``lam = 1`` they are eq. 2's ``R_t - V(s_t)``."""
+    out, running = [], 0.0
+    following = bootstrap
+    for r, v in zip(reversed(rewards), reversed(values), strict=True):
+        running = r + gamma * following - v + gamma * lam * running
+        out.append(running)
+        following = v
+    return out[::-1]
+
+
 def a3c_loss(segment: Segment, settings: A3CSettings) -> tuple[torch.Tensor, dict[str, float]]:
     """The segment's loss and its parts (policy, value, entropy, summed over the steps)."""
     returns = torch.tensor(n_step_returns(segment.rewards, segment.bootstrap, settings.gamma))
@@ -151,7 +171,19 @@ def a3c_loss(segment: Segment, settings: A3CSettings) -> tuple[torch.Tensor, dic
     log_probs = torch.stack(segment.log_probs)
     entropies = torch.stack(segment.entropies)
     advantages = returns - values
-    policy = -(log_probs * advantages.detach()).sum()
+    if settings.gae_lambda == 1.0:
+        policy_advantages = advantages.detach()
+    else:
+        policy_advantages = torch.tensor(
+            gae_advantages(
+                segment.rewards,
+                values.detach().tolist(),
+                segment.bootstrap,
+                settings.gamma,
+                settings.gae_lambda,
+            )
+        )
+    policy = -(log_probs * policy_advantages).sum()
     entropy = entropies.sum()
     value = 0.5 * advantages.pow(2).sum()
     loss = policy - settings.entropy_coef * entropy + settings.value_coef * value

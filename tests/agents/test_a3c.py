@@ -12,7 +12,14 @@ import torch
 from torch import nn
 
 from roughnav.agents import a3c
-from roughnav.agents.a3c import A3CPolicy, A3CSettings, Segment, a3c_loss, n_step_returns
+from roughnav.agents.a3c import (
+    A3CPolicy,
+    A3CSettings,
+    Segment,
+    a3c_loss,
+    gae_advantages,
+    n_step_returns,
+)
 
 
 class TinyRecurrent(nn.Module):
@@ -221,3 +228,24 @@ def test_re_evaluating_a_rollout_gives_the_numbers_it_acted_on():
         assert seg.log_probs[t].item() == pytest.approx(log_p[rollout.actions[t]].item())
         assert seg.values[t].item() == pytest.approx(value.item())
     assert seg.log_probs[0].requires_grad
+
+
+def test_gae_advantages_by_hand_and_eq_2_at_lambda_one():
+    # gamma 0.5, lambda 0.5, V = (1, 2), bootstrap 4, rewards (1, 3):
+    # delta1 = 3 + 0.5 * 4 - 2 = 3, delta0 = 1 + 0.5 * 2 - 1 = 1; A1 = 3, A0 = 1 + 0.25 * 3
+    assert gae_advantages([1.0, 3.0], [1.0, 2.0], 4.0, 0.5, 0.5) == [1.75, 3.0]
+    assert gae_advantages([1.0, 3.0], [1.0, 2.0], 4.0, 0.5, 1.0) == [2.5, 3.0]  # R - V
+    assert gae_advantages([1.0, 3.0], [1.0, 2.0], 4.0, 0.5, 0.0) == [1.0, 3.0]  # one step
+
+
+def test_the_policy_step_takes_the_gae_advantage_and_the_value_step_eq_2():
+    settings = A3CSettings(gamma=0.5, entropy_coef=0.0, value_coef=0.5, gae_lambda=0.5)
+    log_probs = torch.tensor([-0.5, -1.0], requires_grad=True)
+    values = torch.tensor([1.0, 2.0], requires_grad=True)
+    seg = Segment(list(log_probs), [torch.tensor(0.0)] * 2, list(values), [1.0, 3.0], 4.0)
+    loss, _ = a3c_loss(seg, settings)
+    loss.backward()
+    assert log_probs.grad.tolist() == pytest.approx([-1.75, -3.0])
+    assert values.grad.tolist() == pytest.approx([-0.5 * 2.5, -0.5 * 3.0])  # R - V as before
+    with pytest.raises(ValueError, match="gae_lambda"):
+        A3CSettings(gae_lambda=1.5)

@@ -512,6 +512,15 @@ orientation layer alone ("angle"), written in its ``validate.py`` before its run
 test as :data:`ENTROPY_RULE`."""
 
 
+GAE_VALIDATION = RESULTS_DIR / "a3c_rough_terrain" / "validation" / "gae"
+"""The validation runs that judged generalised advantage estimation (lambda 0.95) for quick
+against eq. 2's advantage (lambda 1.0, the orientation validation's agents)."""
+
+GAE_RULE = {"candidate": 0.95, "current": 1.0, "gain_at_least": 0.10, "seeds_higher": 2}
+"""The rule for quick's policy step to use lambda = 0.95 in place of 1.0, written in its
+``validate.py`` before its runs: the same test as :data:`ENTROPY_RULE`."""
+
+
 def decide_setting(episodes: pd.DataFrame, column: str, rule: dict[str, Any]) -> dict[str, Any]:
     """``rule`` (``candidate`` and ``current`` values of ``column``, ``gain_at_least``,
     ``seeds_higher``) applied to validation episodes (columns ``column``, ``seed``,

@@ -110,6 +110,14 @@ class A3cRoughTerrainConfig(PaperConfig):
     )
     gamma: float = param(0.99, "discount Gamma (eq. 2)", "Sec. III-C", above=0, below=1)
     entropy_coef: float = param(0.01, "entropy weight zeta (eq. 1)", "Sec. III-C", at_least=0)
+    gae_lambda: float = param(
+        1.0,
+        "lambda of the policy step's advantage (generalised advantage estimation within a "
+        "segment; 1.0 is eq. 2's n-step advantage)",
+        "Sec. III-C: eq. 2's n-step returns (1.0)",
+        at_least=0,
+        at_most=1,
+    )
     value_coef: float = param(
         0.5, "weight of the value loss (eq. 3) beside the policy loss", "unstated; Mnih", above=0
     )
@@ -249,6 +257,7 @@ class A3cRoughTerrainParams(TrainParams):
     t_max: int
     gamma: float
     entropy_coef: float
+    gae_lambda: float
     value_coef: float
     learning_rate: float
     rms_alpha: float
