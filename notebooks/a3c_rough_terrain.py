@@ -271,6 +271,17 @@ save_figure(fig, out, "outcomes")
 display(shares)
 
 # %% [markdown]
+# Which way each policy turns: a turn in place with the goal more than 0.2 rad off the
+# heading is toward the goal or away from it. The straight-to-goal heuristic turns toward it
+# by construction; a policy that ignores the bearing turns each way about as often.
+
+# %%
+turns = analysis.turn_table(test)
+save_table(turns, out, "turns")
+display(turns)
+print(analysis.turn_sentence(turns))
+
+# %% [markdown]
 # ## 7. Action time and training throughput
 #
 # The paper selects an action in 0.074 s. Ours is the mean wall time of the network's forward
@@ -384,6 +395,14 @@ print(analysis.entropy_validation_sentence())
 
 # %%
 print(analysis.orientation_validation_sentence())
+
+# %% [markdown]
+# With that reading adopted, generalised advantage estimation in the policy step (λ = 0.95,
+# eq. 2's advantage being λ = 1) was judged by the same rule
+# (`results/a3c_rough_terrain/validation/gae`):
+
+# %%
+print(analysis.gae_validation_sentence())
 
 # %% [markdown]
 # ### More training: the budget sweep

@@ -421,3 +421,44 @@ def test_the_committed_orientation_decision_is_the_rule_applied_to_its_episodes(
     assert text.startswith("How the network reads the orientation, judged on validation seeds")
     assert ("so quick adopts it" in text) == committed["adopt"]
     assert analysis.orientation_validation_sentence(folder / "nope") == ""
+
+
+def test_the_heuristic_only_turns_toward_the_goal_and_a_constant_left_turn_half_away():
+    table = smoke_episodes(evaluate.HeuristicPolicy(), 1)
+    assert table["turns_toward"].iloc[0] > 0 and table["turns_away"].iloc[0] == 0
+
+    class AlwaysLeft:
+        def reset(self):
+            pass
+
+        def act(self, obs):
+            return evaluate.LEFT
+
+    spun = smoke_episodes(AlwaysLeft(), 1).iloc[0]  # a spin passes the goal on both sides
+    assert spun["turns_toward"] > 0 and spun["turns_away"] > 0
+
+
+def test_the_turn_table_pools_each_policys_episodes_and_splits_the_agent_by_seed():
+    test = pd.DataFrame({
+        "policy": ["a3c", "a3c", "a3c", "heuristic"],
+        "seed": [0, 0, 1, 0],
+        "turns_toward": [3, 1, 2, 10],
+        "turns_away": [1, 3, 6, 0],
+    })  # fmt: skip
+    turns = analysis.turn_table(test)
+    assert turns["share toward"].tolist() == [0.5, 0.25, 1.0]
+    text = analysis.turn_sentence(turns)
+    assert "A3C (ours) 0.38 (per seed 0.50, 0.25); straight to goal 1.00." in text
+
+
+def test_the_committed_gae_decision_is_the_rule_applied_to_its_episodes():
+    folder = analysis.GAE_VALIDATION
+    committed = json.loads((folder / "result.json").read_text())
+    committed.pop("wall_seconds_per_run")
+    episodes = pd.read_csv(folder / "validation_episodes.csv")
+    assert analysis.decide_setting(episodes, "gae_lambda", analysis.GAE_RULE) == committed
+    quick = registry.resolve("a3c_rough_terrain", "quick")
+    assert quick.gae_lambda == committed["gae_lambda_for_quick"]  # quick follows the decision
+    text = analysis.gae_validation_sentence()
+    assert text.startswith("The policy step's advantage estimate, judged on validation seeds")
+    assert ("so quick keeps eq. 2's advantage" in text) != committed["adopt"]

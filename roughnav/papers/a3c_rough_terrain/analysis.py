@@ -202,6 +202,44 @@ def outcome_shares(test: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def turn_table(test: pd.DataFrame) -> pd.DataFrame:
+    """Per policy (and seed, for the agent): the turns in place chosen with the goal off the
+    heading, toward it and away from it, and the share toward it, over every test episode
+    (columns ``turns_toward`` and ``turns_away`` of the test table)."""
+    rows = []
+    for (policy, seed), part in test.groupby(["policy", "seed"], sort=False):
+        toward, away = int(part["turns_toward"].sum()), int(part["turns_away"].sum())
+        rows.append(
+            {
+                "policy": _policy_name(policy),
+                "seed": seed,
+                "turns toward the goal": toward,
+                "turns away": away,
+                "share toward": toward / (toward + away) if toward + away else float("nan"),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def turn_sentence(turns: pd.DataFrame) -> str:
+    """What :func:`turn_table` shows: each policy's share of turns toward the goal."""
+    parts = []
+    for policy, part in turns.groupby("policy", sort=False):
+        toward = part["turns toward the goal"].sum()
+        total = toward + part["turns away"].sum()
+        share = f"{toward / total:.2f}" if total else "no turns"
+        seeds = ""
+        if len(part) > 1:
+            seeds = " (per seed " + ", ".join(f"{v:.2f}" for v in part["share toward"]) + ")"
+        parts.append(f"{policy} {share}{seeds}")
+    return (
+        "Of the turns in place chosen with the goal more than 0.2 rad off the heading, the "
+        "share toward the goal: " + "; ".join(parts) + ". A policy that reads the bearing "
+        "turns toward the goal (the heuristic does by construction); one that does not "
+        "turns either way, half and half."
+    )
+
+
 def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
     """Every claim's metric (the ``metric`` of its rule) from the test episodes."""
     out: dict[str, Estimate | str] = {}
@@ -615,3 +653,11 @@ def orientation_validation_sentence(folder: Path = ORIENTATION_VALIDATION) -> st
         ("the bearing as its sine and cosine, also fed straight into the LSTM",
          "the paper's angles through the orientation layer alone"),
     )  # fmt: skip
+
+
+def gae_validation_sentence(folder: Path = GAE_VALIDATION) -> str:
+    """What the validation of generalised advantage estimation decided
+    (:func:`validation_sentence`)."""
+    new, old = GAE_RULE["candidate"], GAE_RULE["current"]
+    labels = (f"GAE at lambda = {new}", f"eq. 2's advantage (lambda = {old})")
+    return validation_sentence(folder, GAE_RULE, "The policy step's advantage estimate", labels)

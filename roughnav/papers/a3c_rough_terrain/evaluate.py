@@ -46,13 +46,18 @@ CONDITIONS = tuple(condition_name(s, t) for s in TEST_SIZES_M2 for t in TEST_TRA
 """Table I's cells, ``100_90`` ... ``400_80``: what ``roughnav evaluate --env`` accepts."""
 
 
+TURN_TOLERANCE = 0.2
+"""A goal bearing (rad) beyond which a turn in place has a right way: the heuristic's
+tolerance."""
+
+
 @dataclass
 class HeuristicPolicy:
     """The straight-to-goal baseline: turn toward the goal's bearing (the orientation's third
     element) while it is off by more than ``tolerance`` rad, else drive forward. It sees no
     terrain, so what the agent does better is what it learned from the depth and the map."""
 
-    tolerance: float = 0.2
+    tolerance: float = TURN_TOLERANCE
 
     def reset(self) -> None:
         """Memoryless."""
@@ -122,9 +127,11 @@ def run_episodes(
     :data:`VALIDATION_SEED` to choose a setting on terrains no test uses).
 
     Columns: ``episode``, ``outcome`` (:data:`OUTCOMES`), ``steps``, ``time_s``,
-    ``start_distance_m``, ``final_distance_m``, ``path_m`` and ``action_time_s`` (the policy's
-    mean wall time per action). With ``record`` the poses, the terrain and the goal of every
-    episode are in ``attrs["episodes"]``.
+    ``start_distance_m``, ``final_distance_m``, ``path_m``, ``action_time_s`` (the policy's
+    mean wall time per action), and ``turns_toward`` and ``turns_away``: the turns in place
+    it chose with the goal more than :data:`TURN_TOLERANCE` off its heading, toward the goal
+    (left with the goal on the left) or away from it. With ``record`` the poses, the terrain
+    and the goal of every episode are in ``attrs["episodes"]``.
     """
     env = make_env(
         size_m=size_m(size_m2),
@@ -144,10 +151,14 @@ def run_episodes(
             s = env.robot.state()
             poses = [(s.x, s.y, s.z, s.yaw)]
             start_distance, act_time, steps = float(info["distance"]), 0.0, 0
+            turns = {True: 0, False: 0}  # toward the goal, away from it
             while True:
                 t0 = time.perf_counter()
                 action = policy.act(obs)
                 act_time += time.perf_counter() - t0
+                bearing = float(obs["orientation"][2]) * math.pi
+                if action in (LEFT, RIGHT) and abs(bearing) > TURN_TOLERANCE:
+                    turns[(action == LEFT) == (bearing > 0)] += 1
                 obs, _, terminated, truncated, info = env.step(action)
                 steps += 1
                 s = env.robot.state()
@@ -165,6 +176,8 @@ def run_episodes(
                     "final_distance_m": float(info["distance"]),
                     "path_m": float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum()),
                     "action_time_s": act_time / steps,
+                    "turns_toward": turns[True],
+                    "turns_away": turns[False],
                 }
             )
             if record:
