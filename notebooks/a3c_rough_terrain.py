@@ -126,7 +126,7 @@ config.table()
 #    for the choice and not results) trained the whole network at 7e-4 and 20 and reached
 #    no goal greedily; with the branches fixed, the same learner reached some. The `learner`
 #    sweep below shows the two on the notebook's own seeds.
-# 6. **How the network reads the orientation.** At `quick` (and `smoke`) the network reads
+# 6. **How the network reads the orientation.** At `quick` the network reads
 #    the goal bearing as its sine and cosine, not as the angle, and the encoded orientation
 #    also enters the LSTM directly beside the conv features, besides Fig. 2's orientation
 #    layer added to the elevation features (`bearing_encoding`, `orientation_skip`). Read as

@@ -211,8 +211,6 @@ class A3cRoughTerrainConfig(PaperConfig):
             "depth_size": 32,
             "elevation_cells": 48,
             "lstm_size": 16,
-            "bearing_encoding": "sincos",
-            "orientation_skip": True,
             "physics_hz": 60.0,
             "eval_episodes": 2,
         },
