@@ -377,7 +377,7 @@ if merged is not None:
     print(analysis.learner_sentence(learner))
     print(analysis.own_point_sentence(sweep_folder("a3c_rough_terrain", profile, "learner"),
                                       learner, "train_conv", config.train_conv, test,
-                                      policy_hashes))  # fmt: skip
+                                      policy_hashes, config=config))  # fmt: skip
 
 # %% [markdown]
 # The entropy weight ζ stayed at the paper's 0.01. Session 18's pilots had it at 0.001
@@ -423,7 +423,7 @@ if merged is not None:
     print(analysis.budget_sentence(budget, difference=difference))
     print(analysis.own_point_sentence(sweep_folder("a3c_rough_terrain", profile, "budget"),
                                       budget, "total_steps", config.total_steps, test,
-                                      policy_hashes))  # fmt: skip
+                                      policy_hashes, config=config))  # fmt: skip
 
 # %% [markdown]
 # ## 9. The paper against ours

@@ -3,6 +3,7 @@ which points of a sweep it reads ran on its own setup."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -67,27 +68,42 @@ def write_metrics(
     return data
 
 
+def defaults_of(config: Any) -> dict[str, Any]:
+    """The defaults of ``config``'s dataclass fields: what a sweep point recorded before a
+    field existed ran with (:func:`roughnav.results.points_apart`)."""
+    return {
+        f.name: f.default
+        for f in dataclasses.fields(config)
+        if f.default is not dataclasses.MISSING
+    }
+
+
 def points_apart(
     folder: Path,
     reference: Mapping[str, Any],
     varied: Iterable[str] = (),
     ignore: Iterable[str] = (),
+    defaults: Mapping[str, Any] | None = None,
 ) -> dict[str, dict[str, tuple[Any, Any]]]:
     """The finished points of the sweep in ``folder`` (its manifest's points with a run record)
     that ran on other settings than ``reference`` (a config's ``to_dict()``), the swept
     ``varied`` fields and the ``ignore``d ones aside: ``{point name: {field: (the point's
-    value, reference's)}}``, a field the point's record lacks read as None. Empty before the
-    sweep has a manifest, and when every finished point ran on ``reference``'s setup."""
+    value, reference's)}}``. A field the point's record lacks (a point run before the field
+    existed) reads as its value in ``defaults`` (the config class's defaults: a new field's
+    default is the behaviour the code had without it), or as None where ``defaults`` has
+    none. Empty before the sweep has a manifest, and when every finished point ran on
+    ``reference``'s setup."""
     if not (folder / MANIFEST).is_file():
         return {}
     ours = json.loads(json.dumps(dict(reference), default=list))
+    before = json.loads(json.dumps(dict(defaults or {}), default=list))
     skip = set(varied) | set(ignore)
     apart: dict[str, dict[str, tuple[Any, Any]]] = {}
     for point in json.loads((folder / MANIFEST).read_text()).get("points", ()):
         record = read_record(folder / point["name"])
         if record is None:
             continue
-        ran = record.get("parameters", {})
+        ran = {**before, **record.get("parameters", {})}
         diff = {n: (ran.get(n), v) for n, v in ours.items() if n not in skip and ran.get(n) != v}
         if diff:
             apart[point["name"]] = diff

@@ -28,7 +28,7 @@ from roughnav.paths import MANIFEST, RESULTS_DIR, sweep_folder
 from roughnav.plotting import save_figure, use_style
 from roughnav.records import read_record, remove_stale_temporaries
 from roughnav.registry import Paper
-from roughnav.results import METRICS_FILE, points_apart, save_table
+from roughnav.results import METRICS_FILE, defaults_of, points_apart, save_table
 
 # --- merging ----------------------------------------------------------------------------------
 
@@ -224,7 +224,9 @@ def settings_apart(
         return {}
     varied = read_manifest(folder).get("parameters", ())
     apart: dict[str, tuple[Any, Any]] = {}
-    for diff in points_apart(folder, config.to_dict(), varied).values():
+    for diff in points_apart(
+        folder, config.to_dict(), varied, defaults=defaults_of(config)
+    ).values():
         for name, values in diff.items():
             apart.setdefault(name, values)
     return apart

@@ -17,7 +17,7 @@ from roughnav.cli import main
 from roughnav.config import ParameterError
 from roughnav.evaluation import aggregate
 from roughnav.papers.dqn_object_search import analysis as dqn_analysis
-from roughnav.results import points_apart, write_metrics
+from roughnav.results import defaults_of, points_apart, write_metrics
 
 CALLS = "SWEEP_TEST_CALLS"
 
@@ -498,6 +498,7 @@ def test_a_sweep_run_on_other_settings_is_named_when_a_notebook_reads_it(tmp_pat
     assert sweep_merge.settings_apart("sweep_toy", "smoke", "gamma", same, tmp_path) == {
         "label": ("a", "b")
     }
+
     assert sweep_merge.load_merged("sweep_toy", "smoke", "gamma", tmp_path) is not None
     assert capsys.readouterr().out == ""  # no config given: nothing to compare
     sweep_merge.load_merged("sweep_toy", "smoke", "gamma", tmp_path, config=config)
@@ -514,3 +515,20 @@ def test_a_sweep_run_on_other_settings_is_named_when_a_notebook_reads_it(tmp_pat
     (folder / "gamma=0.99" / "run.json").unlink()  # an unfinished point says nothing
     assert sweep_merge.settings_apart("sweep_toy", "smoke", "gamma", config, tmp_path) == {}
     assert sweep_merge.settings_apart("sweep_toy", "smoke", "nope", config, tmp_path) == {}
+
+
+def test_a_field_a_sweep_point_never_recorded_reads_as_the_configs_default(tmp_path):
+    folder = tmp_path / "sweeps" / "gamma"
+    folder.mkdir(parents=True)
+    points = [{"name": "gamma=0.9", "parameters": {"gamma": 0.9}}]
+    (folder / "sweep.json").write_text(json.dumps({"parameters": ["gamma"], "points": points}))
+    (folder / "gamma=0.9").mkdir()
+    ran = {"gamma": 0.9, "label": "a"}  # run before the field `width` existed
+    (folder / "gamma=0.9" / "run.json").write_text(json.dumps({"parameters": ran}))
+    reference = {"gamma": 0.99, "label": "a", "width": 3}
+    assert points_apart(folder, reference, ("gamma",)) == {"gamma=0.9": {"width": (None, 3)}}
+    assert points_apart(folder, reference, ("gamma",), defaults={"width": 3}) == {}
+    assert points_apart(folder, reference, ("gamma",), defaults={"width": 2}) == {
+        "gamma=0.9": {"width": (2, 3)}
+    }
+    assert defaults_of(ToyConfig.for_profile("smoke"))["label"] == ToyConfig().label

@@ -384,6 +384,26 @@ def test_a_sweep_point_at_the_notebooks_own_setting_is_named_same_agents_or_anot
     assert sentence({0: "old0", 1: "old1"}, value=120000) == ""  # no point at this budget
     assert sentence({0: "old0", 1: "old1"}, value=240000) == ""  # a point without agents yet
 
+    # the point's run record lacks the fields added since (read as their defaults, angle and
+    # no skip), which a quick config with the sine-cosine reading does not share
+    quick = registry.resolve("a3c_rough_terrain", "quick")
+    ran = {k: v for k, v in quick.to_dict().items()
+           if k not in ("bearing_encoding", "orientation_skip", "gae_lambda")}  # fmt: skip
+    (tmp_path / "total_steps=60000" / "run.json").write_text(json.dumps({"parameters": ran}))
+    apart = analysis.own_point_sentence(tmp_path, table, "total_steps", 60000, test,
+                                        {0: "new0", 1: "new1"}, config=quick)  # fmt: skip
+    assert apart == (
+        "The sweep's `total_steps` = 60000 point is not this notebook's configuration: it ran "
+        "with bearing_encoding angle, orientation_skip false (here sincos, true). Its success "
+        "on 100_90 was 0.100 there against 0.125 here."
+    )
+    paper_reading = dataclasses.replace(quick, bearing_encoding="angle", orientation_skip=False)
+    assert analysis.own_point_sentence(tmp_path, table, "total_steps", 60000, test,
+                                       {0: "new0", 1: "new1"},
+                                       config=paper_reading).startswith(
+        "The sweep's `total_steps` = 60000 point is this notebook's configuration trained"
+    )  # fmt: skip
+
 
 def test_the_setting_rule_judges_any_column_by_its_rule():
     episodes = _validation({0.01: [1, 1, 1], 0.001: [3, 2, 2]})

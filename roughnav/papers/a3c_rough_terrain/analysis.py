@@ -23,6 +23,7 @@ from roughnav.papers.a3c_rough_terrain.config import (
 from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
 from roughnav.papers.a3c_rough_terrain.train import POLICY_FILE, VARIANT
 from roughnav.paths import MANIFEST, RESULTS_DIR
+from roughnav.results import defaults_of, points_apart
 from roughnav.verdicts import Claim, Row, assess_all
 
 STANDING_DEVIATIONS = (
@@ -486,13 +487,15 @@ def own_point_sentence(
     test: pd.DataFrame,
     policy_hashes: Mapping[int, str],
     condition: str = "100_90",
+    config: A3cRoughTerrainConfig | None = None,
 ) -> str:
     """What the point of the sweep in ``folder`` at ``grid`` = ``value`` (the notebook's own
     setting; ``table`` is the sweep's :func:`sweep_table`) is to this run: the same agents
-    (every seed's ``policy.pt`` hash equals ``policy_hashes``, this run's per seed), or
-    another training of the same configuration, whose success in ``condition`` is set
-    beside this run's (``test``): asynchronous workers do not repeat a training exactly.
-    "" where the sweep has no finished point there."""
+    (every seed's ``policy.pt`` hash equals ``policy_hashes``, this run's per seed), another
+    training of the same configuration, or, where the point ran on other settings than
+    ``config`` (the notebook's), a training of another configuration, named; in the last two
+    its success in ``condition`` is set beside this run's (``test``). "" where the sweep has
+    no finished point there."""
     wanted = str(value).lower()
     points = json.loads((folder / MANIFEST).read_text())["points"]
     name = next((p["name"] for p in points if str(p["parameters"].get(grid)).lower() == wanted),
@@ -511,6 +514,21 @@ def own_point_sentence(
     if theirs == dict(policy_hashes):
         return f"The sweep's {label} point is this notebook's own run, the same agents."
     here = float(np.mean([g.mean() for g in groups(test, VARIANT, condition)]))
+    apart = {}
+    if config is not None:
+        apart = points_apart(folder, config.to_dict(), (grid,), defaults=defaults_of(config))
+    if name in apart:
+
+        def shown(v: Any) -> str:
+            return str(v).lower() if isinstance(v, bool) else str(v)
+
+        other = ", ".join(f"{k} {shown(v)}" for k, (v, _) in apart[name].items())
+        ours = ", ".join(shown(o) for _, (_, o) in apart[name].items())
+        return (
+            f"The sweep's {label} point is not this notebook's configuration: it ran with "
+            f"{other} (here {ours}). Its success on {condition} was {there:.3f} there against "
+            f"{here:.3f} here."
+        )
     seeds = "the same seeds" if set(theirs) == set(policy_hashes) else f"seeds {sorted(theirs)}"
     return (
         f"The sweep's {label} point is this notebook's configuration trained at another time "
