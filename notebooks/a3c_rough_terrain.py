@@ -460,7 +460,9 @@ write_metrics(
     ci=(headline.low, headline.high),
     sweep_metrics=analysis.sweep_rows(test),
 )
-causes = analysis.likely_causes(rows, summary, shares, test, config, paper_config, budget)
+budget_apart = sweep_merge.settings_apart("a3c_rough_terrain", profile, "budget", config)
+causes = analysis.likely_causes(rows, summary, shares, test, config, paper_config, budget,
+                                budget_apart)  # fmt: skip
 found = [
     verdicts.found_paragraph(
         r, cause=causes.get(r.claim.id), see=analysis.SEEN[r.claim.id.split("_")[0]]

@@ -280,8 +280,14 @@ def test_the_likely_cause_of_a_low_success_names_the_budget_sweeps_largest_point
     )
     assert "budget sweep" not in bare and bare.endswith("is 'stuck'")
     cause = analysis.likely_causes([row], summary, shares, test, quick, paper, sweep)
-    assert "; trained on 240,000 steps (the budget sweep) it reaches 40% there;" in cause[
+    assert "; trained on 240,000 steps (the budget sweep), an agent reaches 40% there;" in cause[
         "success_100_90"]  # fmt: skip
+    apart = {"bearing_encoding": ("angle", "sincos"), "orientation_skip": (False, True)}
+    other = analysis.likely_causes([row], summary, shares, test, quick, paper, sweep, apart)
+    assert (
+        "; trained on 240,000 steps (the budget sweep) with another setup (bearing_encoding "
+        "angle, orientation_skip false), not this notebook's, an agent reaches 40% there;"
+    ) in other["success_100_90"]
 
 
 def test_the_budget_difference_bootstraps_the_largest_point_against_the_smallest(tmp_path):

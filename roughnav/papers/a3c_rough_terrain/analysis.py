@@ -302,11 +302,14 @@ def likely_causes(
     config: A3cRoughTerrainConfig,
     paper: A3cRoughTerrainConfig,
     budget_sweep: pd.DataFrame | None = None,
+    budget_apart: Mapping[str, tuple[Any, Any]] | None = None,
 ) -> dict[str, str]:
     """The likely cause of every claim not reproduced, assembled from the measurements: how
     far training got (its last episodes' success against the heuristic's test success), the
     budget against the paper's, what the largest point of the budget sweep (its
-    :func:`sweep_table`, where it was run) reached, and how the agent's test episodes end."""
+    :func:`sweep_table`, where it was run) reached, with the settings it ran on where they
+    are not ``config``'s (``budget_apart``: ``{field: (the sweep's value, config's)}``), and
+    how the agent's test episodes end."""
     episodes = int(summary["episodes"].mean()) if len(summary) else 0
     trained = float(summary.filter(like="success (last").mean(axis=None)) if len(summary) else 0.0
 
@@ -338,9 +341,14 @@ def likely_causes(
         else None
     )
     if top is not None and int(top["total_steps"]) > config.total_steps:
+        setup = ""
+        if budget_apart:
+            ran = ", ".join(f"{k} {str(v).lower() if isinstance(v, bool) else v}"
+                            for k, (v, _) in budget_apart.items())  # fmt: skip
+            setup = f" with another setup ({ran}), not this notebook's"
         budget += (
-            f"; trained on {int(top['total_steps']):,} steps (the budget sweep) it reaches "
-            f"{top['success_100_90']:.0%} there"
+            f"; trained on {int(top['total_steps']):,} steps (the budget sweep){setup}, an "
+            f"agent reaches {top['success_100_90']:.0%} there"
         )
     causes = {}
     for row in rows:
