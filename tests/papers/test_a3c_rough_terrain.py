@@ -434,11 +434,16 @@ def test_the_orientation_reading_is_a_deviation_only_where_it_is_not_the_papers(
     assert line.endswith("bearing_encoding sincos vs angle, orientation_skip yes vs no")
 
 
-def test_the_committed_orientation_decision_is_the_rule_applied_to_its_episodes():
-    folder = analysis.ORIENTATION_VALIDATION
+def _committed_validation(folder):
+    """A validation folder's committed decision (without its timings) and its episodes."""
     committed = json.loads((folder / "result.json").read_text())
     committed.pop("wall_seconds_per_run")
-    episodes = pd.read_csv(folder / "validation_episodes.csv")
+    return committed, pd.read_csv(folder / "validation_episodes.csv")
+
+
+def test_the_committed_orientation_decision_is_the_rule_applied_to_its_episodes():
+    folder = analysis.ORIENTATION_VALIDATION
+    committed, episodes = _committed_validation(folder)
     assert analysis.decide_setting(episodes, "orientation", analysis.ORIENTATION_RULE) == committed
     quick = registry.resolve("a3c_rough_terrain", "quick")
     adopted = (quick.bearing_encoding, quick.orientation_skip) == ("sincos", True)
@@ -479,9 +484,7 @@ def test_the_turn_table_pools_each_policys_episodes_and_splits_the_agent_by_seed
 
 def test_the_committed_gae_decision_is_the_rule_applied_to_its_episodes():
     folder = analysis.GAE_VALIDATION
-    committed = json.loads((folder / "result.json").read_text())
-    committed.pop("wall_seconds_per_run")
-    episodes = pd.read_csv(folder / "validation_episodes.csv")
+    committed, episodes = _committed_validation(folder)
     assert analysis.decide_setting(episodes, "gae_lambda", analysis.GAE_RULE) == committed
     quick = registry.resolve("a3c_rough_terrain", "quick")
     assert quick.gae_lambda == committed["gae_lambda_for_quick"]  # quick follows the decision

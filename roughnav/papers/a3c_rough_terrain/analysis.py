@@ -51,27 +51,21 @@ READING_FIELDS = ("bearing_encoding", "orientation_skip")
 
 def deviations(config: A3cRoughTerrainConfig, paper: A3cRoughTerrainConfig) -> list[str]:
     """The deviations every measurement of ``config``'s agents carries: the standing ones and
-    each budget field that differs from the paper profile's, with both values."""
+    each budget or orientation-reading field that differs from the paper profile's, with
+    both values."""
     out = list(STANDING_DEVIATIONS)
-    smaller = [
-        f"{name} {_text(getattr(config, name))} vs {_text(getattr(paper, name))}"
-        for name in BUDGET_FIELDS
-        if getattr(config, name) != getattr(paper, name)
-    ]
-    if smaller:
-        out.append(
-            f"this profile's budget vs the paper profile's (deviation 5): {', '.join(smaller)}"
-        )
-    reading = [
-        f"{name} {_text(getattr(config, name))} vs {_text(getattr(paper, name))}"
-        for name in READING_FIELDS
-        if getattr(config, name) != getattr(paper, name)
-    ]
-    if reading:
-        out.append(
-            f"the network's reading of the orientation vs the paper's (deviation 6): "
-            f"{', '.join(reading)}"
-        )
+    groups = (
+        (BUDGET_FIELDS, "this profile's budget vs the paper profile's (deviation 5)"),
+        (READING_FIELDS, "the network's reading of the orientation vs the paper's (deviation 6)"),
+    )
+    for fields, title in groups:
+        differ = [
+            f"{name} {_text(getattr(config, name))} vs {_text(getattr(paper, name))}"
+            for name in fields
+            if getattr(config, name) != getattr(paper, name)
+        ]
+        if differ:
+            out.append(f"{title}: {', '.join(differ)}")
     return out
 
 
