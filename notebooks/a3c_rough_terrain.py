@@ -482,6 +482,9 @@ Markdown(verdicts.found_section(found, table))
 #    `TerrainA3CNet.features`): how close does the agent come to the straight-to-goal row?
 # 3. Change the control period (`CONTROL_PERIOD` in the config) to 0.1 s: what happens to the
 #    cumulative reward of Fig. 5, and why (eq. 4's μ / Δt)?
+# 4. Give the network the paper's reading of the orientation back (`overrides={"bearing_encoding":
+#    "angle", "orientation_skip": False}`, deviation 6): how do the turns toward the goal in
+#    section 6's turn table change, and how often do episodes end in a time-out?
 
 # %% [markdown]
 # ## Exercises that check themselves
