@@ -213,22 +213,32 @@ class Rule:
         """Decimals to write the rule's numbers with: those of the tolerance (or, with no
         tolerance, of the value, at least 2); measurements get one more."""
         scale = self.tolerance or abs(self.value or 0.0)
-        places = next((d for d in range(7) if abs(round(scale, d) - scale) <= 1e-9 * scale), 6)
+        places = _places(scale)
         return places if self.tolerance else max(places, 2)
 
-    def describe(self) -> str:
-        """The rule in words: what is measured, the comparison, value, tolerance and reason."""
+    @property
+    def value_decimals(self) -> int:
+        """Decimals to write the paper's value with: :attr:`decimals`, or the value's own where
+        it has more (0.841 beside a tolerance of 0.1), at most 4."""
+        return max(self.decimals, min(_places(abs(self.value or 0.0)), 4))
+
+    def describe(self, legacy: bool = False) -> str:
+        """The rule in words: what is measured, the comparison, value, tolerance and reason
+        (``legacy``: as tables written before session 20 have it, the value at the
+        tolerance's precision)."""
         if not self.testable:
             return f"not tested: {self.not_tested}"
         needs = f"; needs deviations: {'; '.join(self.deviations)}" if self.deviations else ""
-        return f"{self.measure} [{self.metric}]: {self.criterion()}, because {self.reason}{needs}"
+        criterion = self.criterion(legacy)
+        return f"{self.measure} [{self.metric}]: {criterion}, because {self.reason}{needs}"
 
-    def criterion(self) -> str:
-        """The comparison with its numbers, e.g. "at least 0.90, with 0.05 slack"."""
+    def criterion(self, legacy: bool = False) -> str:
+        """The comparison with its numbers, e.g. "at least 0.90, with 0.05 slack"; the
+        paper's value at :attr:`value_decimals` (``legacy``: at :attr:`decimals`)."""
         if not self.testable:
             return "not tested"
         d, u = self.decimals, f" {self.unit}" if self.unit else ""
-        v, t = _fmt(self.value, d), _fmt(self.tolerance, d)
+        v, t = _fmt(self.value, d if legacy else self.value_decimals), _fmt(self.tolerance, d)
         return {
             "match": f"equal to the paper's {v}{u} within ± {t}{u}",
             "at_least": f"at least {v}{u}, with {t}{u} slack",
@@ -319,9 +329,10 @@ def judge(
 
 def _match(rule: Rule, lo: float, hi: float) -> tuple[str, str]:
     v, t, d = float(rule.value), rule.tolerance, rule.decimals  # type: ignore[arg-type]
-    ci, band = _ci(lo, hi, d + 1), f"the band {_fmt(v, d)} ± {_fmt(t, d)}"
+    vd = rule.value_decimals
+    ci, band = _ci(lo, hi, d + 1), f"the band {_fmt(v, vd)} ± {_fmt(t, d)}"
     inside = lo <= v <= hi
-    paper = f"the paper's {_fmt(v, d)} lies {'inside' if inside else 'outside'} our CI {ci}"
+    paper = f"the paper's {_fmt(v, vd)} lies {'inside' if inside else 'outside'} our CI {ci}"
     if v - t <= lo and hi <= v + t:
         return REPRODUCED, f"{paper}, and the CI lies inside {band}"
     if inside and hi - lo <= 2 * t:
@@ -335,15 +346,16 @@ def _match(rule: Rule, lo: float, hi: float) -> tuple[str, str]:
 
 def _bound(rule: Rule, lo: float, hi: float) -> tuple[str, str]:
     v, t, d = float(rule.value), rule.tolerance, rule.decimals  # type: ignore[arg-type]
+    vd = rule.value_decimals
     ci = _ci(lo, hi, d + 1)
     if rule.comparison == "at_least":
-        edge, bar = v - t, f"{_fmt(v, d)} - {_fmt(t, d)} = {_fmt(v - t, d)}"
+        edge, bar = v - t, f"{_fmt(v, vd)} - {_fmt(t, d)} = {_fmt(v - t, vd)}"
         if lo >= edge:
             return REPRODUCED, f"our CI {ci} lies at or above {bar}"
         if hi < edge:
             return NOT_REPRODUCED, f"our CI {ci} lies wholly below {bar}"
         return INCONCLUSIVE, f"our CI {ci} straddles {bar}"
-    edge, bar = v + t, f"{_fmt(v, d)} + {_fmt(t, d)} = {_fmt(v + t, d)}"
+    edge, bar = v + t, f"{_fmt(v, vd)} + {_fmt(t, d)} = {_fmt(v + t, vd)}"
     if hi <= edge:
         return REPRODUCED, f"our CI {ci} lies at or below {bar}"
     if lo > edge:
@@ -416,7 +428,7 @@ def claims(facts: Mapping[str, Any]) -> dict[str, Claim]:
             raise ValueError(f"{where}.{err}") from err
         paper = str(
             item.get("paper")
-            or (_fmt(rule.value, rule.decimals) if rule.comparison == "match" else "")
+            or (_fmt(rule.value, rule.value_decimals) if rule.comparison == "match" else "")
         )
         out[cid] = Claim(cid, str(item["text"]).strip(), str(item["source"]), rule, paper)
     return out
@@ -531,7 +543,7 @@ def recompute(table: pd.DataFrame) -> list[str]:
                 f"{where}: stored {row['verdict']!r}, the rule gives "
                 f"{again.verdict!r} ({again.reason})"
             )
-        if row["rule"] != rule.describe():
+        if row["rule"] not in (rule.describe(), rule.describe(legacy=True)):
             problems.append(f"{where}: the rule text is not its rule_spec's")
     return problems
 
@@ -633,6 +645,11 @@ def _number(value: Any, key: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ValueError(f"rule.{key}: expected a number, got {value!r}")
     return float(value)
+
+
+def _places(x: float) -> int:
+    """The decimals ``x`` is written with (at most 6)."""
+    return next((d for d in range(7) if abs(round(x, d) - x) <= 1e-9 * x), 6)
 
 
 def _fmt(x: float | None, decimals: int) -> str:

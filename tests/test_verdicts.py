@@ -372,3 +372,26 @@ def test_assess_all_judges_every_claim_in_order_with_its_reason_or_its_deviation
     labelled = assess_all(claims, measured, label="paper profile", measured_only=True)
     assert [r.claim.id for r in labelled] == ["a", "d"]
     assert all(r.label == "paper profile" for r in labelled)
+
+
+def test_the_papers_value_is_written_to_its_own_precision_beside_a_coarser_tolerance():
+    r = rule("match", 0.841, 0.1)
+    assert r.decimals == 1 and r.value_decimals == 3
+    assert r.criterion() == "equal to the paper's 0.841 within ± 0.1"
+    assert r.criterion(legacy=True) == "equal to the paper's 0.8 within ± 0.1"
+    assert rule("match", 0.85, 0.05).value_decimals == 2  # no more than the tolerance needs
+    assert rule("match", 1 / 3, 0.1).value_decimals == 4  # at most 4
+    verdict = judge(r, Estimate(0.25, 0.05, 0.5, 40))
+    assert "the paper's 0.841 lies outside our CI [0.05, 0.50]" in verdict.reason
+    assert "the band 0.841 ± 0.1" in verdict.reason
+    assert rule("at_least", 0.841, 0.1).criterion() == "at least 0.841, with 0.1 slack"
+
+
+def test_recompute_accepts_a_rule_text_written_before_session_20_and_no_other():
+    t = table()
+    spec = json.loads(t.loc[0, "rule_spec"])
+    r = Rule.from_yaml(spec["rule"])
+    t.loc[0, "rule"] = r.describe(legacy=True)
+    assert recompute(t) == []
+    t.loc[0, "rule"] = r.describe().replace("because", "since")
+    assert "rule text" in recompute(t)[0]
