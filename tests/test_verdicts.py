@@ -390,8 +390,14 @@ def test_the_papers_value_is_written_to_its_own_precision_beside_a_coarser_toler
 def test_recompute_accepts_a_rule_text_written_before_session_20_and_no_other():
     t = table()
     spec = json.loads(t.loc[0, "rule_spec"])
+    spec["rule"] = {**spec["rule"], "value": 0.841, "tolerance": 0.1}
     r = Rule.from_yaml(spec["rule"])
-    t.loc[0, "rule"] = r.describe(legacy=True)
-    assert recompute(t) == []
-    t.loc[0, "rule"] = r.describe().replace("because", "since")
+    assert r.describe(legacy=True) != r.describe()  # 0.8 against 0.841
+    t.loc[0, "rule_spec"] = json.dumps(spec)
+    t.loc[0, "verdict"] = judge(r, Estimate(float(t.loc[0, "ours"]), float(t.loc[0, "ci_low"]),
+                                            float(t.loc[0, "ci_high"]), 0)).verdict  # fmt: skip
+    for text in (r.describe(), r.describe(legacy=True)):
+        t.loc[0, "rule"] = text
+        assert recompute(t) == []
+    t.loc[0, "rule"] = r.describe().replace("0.841", "0.84")
     assert "rule text" in recompute(t)[0]

@@ -249,3 +249,16 @@ def test_the_policy_step_takes_the_gae_advantage_and_the_value_step_eq_2():
     assert values.grad.tolist() == pytest.approx([-0.5 * 2.5, -0.5 * 3.0])  # R - V as before
     with pytest.raises(ValueError, match="gae_lambda"):
         A3CSettings(gae_lambda=1.5)
+
+
+def test_the_loss_at_lambda_one_takes_eq_2s_advantage_the_gae_path_gives_the_same():
+    log_probs = torch.tensor([-0.5, -1.0, -0.2], requires_grad=True)
+    values = torch.tensor([1.0, 2.0, 0.5], requires_grad=True)
+    seg = Segment(list(log_probs), [torch.tensor(0.0)] * 3, list(values), [1.0, 3.0, -1.0], 4.0)
+    settings = A3CSettings(gamma=0.9, entropy_coef=0.0)
+    returns = n_step_returns(seg.rewards, seg.bootstrap, settings.gamma)
+    by_gae = gae_advantages(seg.rewards, values.tolist(), seg.bootstrap, settings.gamma, 1.0)
+    assert by_gae == pytest.approx([r - v for r, v in zip(returns, values.tolist(), strict=True)])
+    loss, _ = a3c_loss(seg, settings)
+    loss.backward()
+    assert (-log_probs.grad).tolist() == pytest.approx(by_gae)

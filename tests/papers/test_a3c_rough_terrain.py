@@ -419,6 +419,8 @@ def test_the_setting_rule_judges_any_column_by_its_rule():
     d = analysis.decide_setting(episodes, "orientation", analysis.ORIENTATION_RULE)
     assert d["adopt"] and d["orientation_for_quick"] == "sincos+skip"
     assert d["gain"] == pytest.approx(0.4 / 3) and d["seeds_higher"] == 3
+    at_the_bar = {**analysis.ORIENTATION_RULE, "gain_at_least": 0.4 / 3}  # 0.1333...
+    assert analysis.decide_setting(episodes, "orientation", at_the_bar)["adopt"]
     stricter = {**analysis.ORIENTATION_RULE, "gain_at_least": 0.2}
     assert not analysis.decide_setting(episodes, "orientation", stricter)["adopt"]
     with pytest.raises(ValueError, match="both orientation values need the same seeds"):
@@ -451,10 +453,11 @@ def test_the_committed_orientation_decision_is_the_rule_applied_to_its_episodes(
     text = analysis.orientation_validation_sentence()
     assert text.startswith("How the network reads the orientation, judged on validation seeds")
     assert ("so quick adopts it" in text) == committed["adopt"]
+    assert "(the CI includes zero: the rule decides, not the CI)" in text
     assert analysis.orientation_validation_sentence(folder / "nope") == ""
 
 
-def test_the_heuristic_only_turns_toward_the_goal_and_a_constant_left_turn_half_away():
+def test_the_heuristic_only_turns_toward_the_goal_and_a_constant_left_turn_both_ways():
     table = smoke_episodes(evaluate.HeuristicPolicy(), 1)
     assert table["turns_toward"].iloc[0] > 0 and table["turns_away"].iloc[0] == 0
 
@@ -480,6 +483,7 @@ def test_the_turn_table_pools_each_policys_episodes_and_splits_the_agent_by_seed
     assert turns["share toward"].tolist() == [0.5, 0.25, 1.0]
     text = analysis.turn_sentence(turns)
     assert "A3C (ours) 0.38 (per seed 0.50, 0.25); straight to goal 1.00." in text
+    assert text.startswith("Of the turns in place chosen with the goal more than 0.2 rad off")
 
 
 def test_the_committed_gae_decision_is_the_rule_applied_to_its_episodes():

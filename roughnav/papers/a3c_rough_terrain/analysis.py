@@ -20,7 +20,7 @@ from roughnav.papers.a3c_rough_terrain.config import (
     A3cRoughTerrainConfig,
     condition_name,
 )
-from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
+from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES, TURN_TOLERANCE
 from roughnav.papers.a3c_rough_terrain.train import POLICY_FILE, VARIANT
 from roughnav.paths import MANIFEST, RESULTS_DIR
 from roughnav.results import defaults_of, points_apart
@@ -228,10 +228,10 @@ def turn_sentence(turns: pd.DataFrame) -> str:
             seeds = " (per seed " + ", ".join(f"{v:.2f}" for v in part["share toward"]) + ")"
         parts.append(f"{policy} {share}{seeds}")
     return (
-        "Of the turns in place chosen with the goal more than 0.2 rad off the heading, the "
-        "share toward the goal: " + "; ".join(parts) + ". A policy that reads the bearing "
-        "turns toward the goal (the heuristic does by construction); one that does not "
-        "turns either way, half and half."
+        f"Of the turns in place chosen with the goal more than {TURN_TOLERANCE:g} rad off the "
+        "heading, the share toward the goal: " + "; ".join(parts) + ". 1.00 is every such "
+        "turn toward the goal (the heuristic's, by construction); about 0.5 is either way "
+        "as often (random, or spinning in place); well below 0.5 is turning away from it."
     )
 
 
@@ -599,7 +599,9 @@ def decide_setting(episodes: pd.DataFrame, column: str, rule: dict[str, Any]) ->
     wins = int((per_seed.loc[new] > per_seed.loc[old]).sum())
     by_value = {v: seed_groups(success[success[column] == v], "success") for v in (new, old)}
     ci = two_level_difference(by_value[new], by_value[old])
-    adopt = gain >= rule["gain_at_least"] and wins >= rule["seeds_higher"]
+    # a gain of exactly the bar passes whatever the rounding of the two means (1e-9 is far
+    # below a rate's step, one episode in a few hundred)
+    adopt = gain >= rule["gain_at_least"] - 1e-9 and wins >= rule["seeds_higher"]
     return {
         "success_per_seed": {
             str(v): {str(s): float(x) for s, x in per_seed.loc[v].items()} for v in (old, new)
@@ -645,7 +647,7 @@ def validation_sentence(
     seeds = len(d["success_per_seed"][old])
     verdict = "so quick adopts it" if d["adopt"] else f"so quick keeps {labels[1]}"
     if ci["low"] <= 0 <= ci["high"]:
-        verdict += " (the CI includes no difference: the rule decides, not the CI)"
+        verdict += " (the CI includes zero: the rule decides, not the CI)"
     return (
         f"{subject}, judged on validation seeds by a rule written before the runs "
         f"({d['rule']}): greedy success on validation terrains (100 m² at 90 and 80 %) "
