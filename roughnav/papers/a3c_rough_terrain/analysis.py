@@ -69,6 +69,11 @@ def deviations(config: A3cRoughTerrainConfig, paper: A3cRoughTerrainConfig) -> l
     return out
 
 
+def _shown(value: Any) -> str:
+    """A setting as a sentence names it: a bool in lower case (true, false), else as is."""
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
 def _text(value: Any) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
@@ -337,8 +342,7 @@ def likely_causes(
     if top is not None and int(top["total_steps"]) > config.total_steps:
         setup = ""
         if budget_apart:
-            ran = ", ".join(f"{k} {str(v).lower() if isinstance(v, bool) else v}"
-                            for k, (v, _) in budget_apart.items())  # fmt: skip
+            ran = ", ".join(f"{k} {_shown(v)}" for k, (v, _) in budget_apart.items())
             setup = f" with another setup ({ran}), not this notebook's"
         budget += (
             f"; trained on {int(top['total_steps']):,} steps (the budget sweep){setup}, an "
@@ -512,7 +516,7 @@ def own_point_sentence(
     if rows.empty:
         return ""
     there = float(rows.iloc[0][f"success_{condition}"])
-    label = f"`{grid}` = {str(value).lower() if isinstance(value, bool) else value}"
+    label = f"`{grid}` = {_shown(value)}"
     if theirs == dict(policy_hashes):
         return f"The sweep's {label} point is this notebook's own run, the same agents."
     here = float(np.mean([g.mean() for g in groups(test, VARIANT, condition)]))
@@ -520,12 +524,8 @@ def own_point_sentence(
     if config is not None:
         apart = points_apart(folder, config.to_dict(), (grid,), defaults=defaults_of(config))
     if name in apart:
-
-        def shown(v: Any) -> str:
-            return str(v).lower() if isinstance(v, bool) else str(v)
-
-        other = ", ".join(f"{k} {shown(v)}" for k, (v, _) in apart[name].items())
-        ours = ", ".join(shown(o) for _, (_, o) in apart[name].items())
+        other = ", ".join(f"{k} {_shown(v)}" for k, (v, _) in apart[name].items())
+        ours = ", ".join(_shown(o) for _, (_, o) in apart[name].items())
         return (
             f"The sweep's {label} point is not this notebook's configuration: it ran with "
             f"{other} (here {ours}). Its success on {condition} was {there:.3f} there against "
