@@ -139,7 +139,7 @@ class DqnObjectSearchConfig(PaperConfig):
     oracle_episodes: int = param(
         100,
         "episodes per reading and scripted searcher of the oracle ceilings",
-        "issue #18: an oracle under each candidate reading",
+        "issue #18: an oracle under each candidate reading; quick 40, for the book's budget",
         budget=True,
     )
     evaluations: int = param(5, "independent test runs per agent", "Sec. 4, Table 3", at_least=2)
@@ -162,7 +162,7 @@ class DqnObjectSearchConfig(PaperConfig):
             "detector_views": 20,
             "oracle_episodes": 2,
         },
-        "quick": {"seeds": (0, 1, 2), "total_steps": 60_000},
+        "quick": {"seeds": (0, 1, 2), "total_steps": 60_000, "oracle_episodes": 40},
         "paper": {},
     }
     HEADLINE: ClassVar[str] = "goals_ddqn"
