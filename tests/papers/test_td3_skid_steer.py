@@ -678,7 +678,7 @@ def test_deviations_are_computed_from_the_config():
     assert not any(";" in d for d in used)  # verdicts join them with "; "
     assert any("gamma 0.97" in d for d in used)
     budget = next(d for d in used if "deviation 6" in d)
-    assert "total_steps 60000 vs 300000" in budget and "net_arch 128x128 vs 800x600" in budget
+    assert "total_steps 100000 vs 300000" in budget and "net_arch 128x128 vs 800x600" in budget
     assert "seeds" not in budget and "eval_episodes" not in budget  # not the paper's setup
     own = analysis.deviations(paper, paper)
     assert not any("deviation 6" in d for d in own) and len(own) == len(used) - 1
@@ -789,7 +789,7 @@ def test_every_claim_not_reproduced_gets_a_computed_cause():
     paragraphs = analysis.found_paragraphs(rows, causes)
     assert len(paragraphs) == len(rows)
     text = {r.claim.id: p for r, p in zip(rows, paragraphs, strict=True)}
-    assert "Likely cause: training stops after 60,000 steps, 20% of" in text["converges_B"]
+    assert "Likely cause: training stops after 100,000 steps, 33% of" in text["converges_B"]
     # husky_B in C: collisions 2/4 and 2/4 (mean 50 %), time-outs 1/4 and 0 (12.5 %)
     assert "in C 50% of the test episodes end in a collision and 12% time out" in (
         text["transfer_success_C"])  # fmt: skip

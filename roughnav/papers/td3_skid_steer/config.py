@@ -68,8 +68,7 @@ class Td3SkidSteerConfig(PaperConfig):
     total_steps: int = param(
         300_000,
         "environment steps per training run",
-        "Table I: 8 h in B; at Gazebo real time and 0.1 s per step about 290k steps; quick "
-        "60k, for the book's 45-minute budget",
+        "Table I: 8 h in B; at Gazebo real time and 0.1 s per step about 290k steps",
         budget=True,
     )
     net_arch: tuple[int, ...] = param(
@@ -176,13 +175,13 @@ class Td3SkidSteerConfig(PaperConfig):
         "quick": {
             "seeds": (0, 1, 2),
             "train_worlds": ("B",),
-            "total_steps": 60_000,
+            "total_steps": 100_000,
             "net_arch": (128, 128),
             "batch_size": 80,
             "gradient_ratio": 0.5,
             "n_steps": 3,
-            "expl_decay_steps": 30_000,
-            "curriculum_episodes": 250,
+            "expl_decay_steps": 50_000,
+            "curriculum_episodes": 420,
             "eval_episodes": 100,
             "physics_hz": 60.0,
         },
