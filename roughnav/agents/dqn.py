@@ -7,6 +7,11 @@ action and the target network value it, ``y = r + gamma (1 - done) Q_target(s',
 argmax_a' Q(s', a'))``. Both classes here share one ``train`` that differs from SB3's only in
 that choice (:meth:`TdLoggingDQN.next_state_values`) and in keeping the mean absolute TD error
 of every gradient step (the paper's Figs. 13 and 16 plot the TD error).
+
+:class:`DuelingDQNPolicy` is SB3's DQN policy with Stable Baselines 2's dueling head (Wang et
+al., ICML 2016), SB2's default, which the paper kept: Q(s, a) = V(s) + A(s, a) - mean_a' A(s,
+a'), the value and the advantage each from its own stack of the hidden layers, as SB2 builds
+them.
 """
 
 from __future__ import annotations
@@ -17,8 +22,37 @@ import numpy as np
 import torch as th
 import torch.nn.functional as F
 from stable_baselines3 import DQN
+from stable_baselines3.common.torch_layers import create_mlp
+from stable_baselines3.dqn.policies import DQNPolicy, QNetwork
 
 from roughnav.agents.lean import LeanDQNMixin
+
+
+class DuelingQNetwork(QNetwork):
+    """SB3's Q-network with SB2's dueling head: ``q_net`` (SB3's MLP, the hidden layers then
+    one output per action) is the advantage stream, ``value_net`` (the same hidden layers, its
+    own weights, then one output) the value stream, and Q = V + A - mean(A) over the actions.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        value = create_mlp(self.features_dim, 1, self.net_arch, self.activation_fn)
+        self.value_net = th.nn.Sequential(*value)
+
+    def forward(self, obs: th.Tensor) -> th.Tensor:  # type: ignore[override]
+        """Q-values, shape (batch, actions): V(s) + A(s, a) - mean_a' A(s, a')."""
+        features = self.extract_features(obs, self.features_extractor)
+        advantages = self.q_net(features)
+        return self.value_net(features) + advantages - advantages.mean(dim=1, keepdim=True)
+
+
+class DuelingDQNPolicy(DQNPolicy):
+    """SB3's DQN policy (online and target networks) with :class:`DuelingQNetwork`s; pass it as
+    the policy of :class:`TdLoggingDQN` or :class:`DoubleDQN`."""
+
+    def make_q_net(self) -> QNetwork:
+        net_args = self._update_features_extractor(self.net_args, features_extractor=None)
+        return DuelingQNetwork(**net_args).to(self.device)
 
 
 class TdLoggingDQN(LeanDQNMixin, DQN):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch as th
 
-from roughnav.agents.dqn import DoubleDQN, TdLoggingDQN
+from roughnav.agents.dqn import DoubleDQN, DuelingDQNPolicy, DuelingQNetwork, TdLoggingDQN
 
 
 class Fixed(th.nn.Module):
@@ -72,3 +72,52 @@ def test_learning_records_td_errors_and_round_trips(cls, tmp_path):
     a, _ = m.predict(obs, deterministic=True)
     b, _ = loaded.predict(obs, deterministic=True)
     np.testing.assert_array_equal(a, b)
+
+
+def _set_linear(layer, weight, bias):
+    with th.no_grad():
+        layer.weight.copy_(th.tensor(weight, dtype=th.float32))
+        layer.bias.copy_(th.tensor(bias, dtype=th.float32))
+
+
+def test_dueling_q_is_value_plus_centred_advantage():
+    # one hidden layer of 1 unit per stream, weights set by hand (CartPole: 4-d observations)
+    env = gym.make("CartPole-v1")
+    m = DoubleDQN(DuelingDQNPolicy, env, learning_starts=0, seed=0, device="cpu",
+                  policy_kwargs={"net_arch": [1]})  # fmt: skip
+    net = m.q_net
+    assert isinstance(net, DuelingQNetwork) and isinstance(m.q_net_target, DuelingQNetwork)
+    adv_hidden, _, adv_out = net.q_net
+    val_hidden, _, val_out = net.value_net
+    _set_linear(adv_hidden, [[1.0, 0.0, 0.0, 0.0]], [0.0])  # h_A = relu(x0)
+    _set_linear(adv_out, [[1.0], [3.0]], [0.0, 1.0])  # A = (h_A, 3 h_A + 1)
+    _set_linear(val_hidden, [[0.0, 1.0, 0.0, 0.0]], [0.0])  # h_V = relu(x1)
+    _set_linear(val_out, [[2.0]], [0.5])  # V = 2 h_V + 0.5
+    obs = th.tensor([[2.0, 1.0, 0.0, 0.0], [-1.0, 3.0, 0.0, 0.0]])
+    # row 1: A = (2, 7), mean 4.5, V = 2.5 -> Q = (0, 5); row 2: A = (0, 1), mean 0.5, V = 6.5
+    np.testing.assert_allclose(net(obs).detach().numpy(), [[0.0, 5.0], [6.0, 7.0]])
+    # the advantages are centred: the mean of Q over the actions is V
+    np.testing.assert_allclose(net(obs).mean(dim=1).detach().numpy(), [2.5, 6.5])
+    # the optimiser holds both streams
+    optimised = {id(p) for g in m.policy.optimizer.param_groups for p in g["params"]}
+    assert {id(p) for p in net.value_net.parameters()} <= optimised
+
+
+def test_dueling_learns_and_round_trips(tmp_path):
+    m = DoubleDQN(
+        DuelingDQNPolicy, gym.make("CartPole-v1"), learning_starts=50, train_freq=1,
+        target_update_interval=20, seed=1, device="cpu",
+    )  # fmt: skip
+    value_before = [p.detach().clone() for p in m.q_net.value_net.parameters()]
+    m.learn(200)
+    moved = m.q_net.value_net.parameters()
+    assert any(not th.equal(a, b) for a, b in zip(value_before, moved, strict=True))
+    m.save(tmp_path / "m.zip")
+    loaded = DoubleDQN.load(tmp_path / "m.zip", device="cpu")
+    assert isinstance(loaded.q_net, DuelingQNetwork)
+    obs = np.random.default_rng(0).normal(size=(8, 4)).astype(np.float32)
+    np.testing.assert_array_equal(m.predict(obs, deterministic=True)[0],
+                                  loaded.predict(obs, deterministic=True)[0])  # fmt: skip
+    with th.no_grad():
+        np.testing.assert_allclose(m.q_net(th.as_tensor(obs)).numpy(),
+                                   loaded.q_net(th.as_tensor(obs)).numpy())  # fmt: skip

@@ -229,6 +229,9 @@ def test_a_saved_run_from_another_setup_is_not_judged_as_this_one():
     assert sweeps.setup_mismatch(older) == ["step_limit", "reward_scale"]
     assert sweeps.setup_mismatch({**paper, "control_dt": 0.2}) == ["control_dt"]
     assert sweeps.setup_mismatch({**paper, "seeds": [0]}) == []  # not the paper's setup
+    # a run saved before the dueling head existed ran without it, the paper profile's value
+    assert sweeps.setup_mismatch({k: v for k, v in paper.items() if k != "dueling"}) == []
+    assert sweeps.setup_mismatch({**paper, "dueling": True}) == ["dueling"]
 
 
 def test_sweep_points_made_under_another_setup_are_left_out(tmp_path):
@@ -241,14 +244,16 @@ def test_sweep_points_made_under_another_setup_are_left_out(tmp_path):
     points = [{"name": f"gamma={g}", "parameters": {"gamma": g}} for g in (0.9, 0.99)]
     folder.mkdir()
     (folder / "sweep.json").write_text(json.dumps({"points": points}))
+    before_dueling = {k: v for k, v in config.items() if k != "dueling"}  # ran without it
     for g, params in ((0.9, {**config, "gamma": 0.9, "step_limit": "episode"}),
-                      (0.99, {**config, "gamma": 0.99, "seeds": [5]})):  # fmt: skip
+                      (0.99, {**before_dueling, "gamma": 0.99, "seeds": [5]})):  # fmt: skip
         (folder / f"gamma={g}").mkdir()
         record = {"status": "complete", "parameters": json.loads(json.dumps(params, default=list))}
         (folder / f"gamma={g}" / "run.json").write_text(json.dumps(record))
     merged = pd.DataFrame({"gamma": [0.9, 0.99], "metric": ["m", "m"], "value": [1.0, 2.0]})
     kept, text = sweeps.current_points(merged, folder, "gamma", config)
-    assert kept["gamma"].tolist() == [0.99]  # another seed list is not another setup
+    assert kept["gamma"].tolist() == [0.99]  # another seed list is not another setup, nor
+    # a record from before the dueling head (it ran without one)
     assert "`0.9`" in text and "`step_limit`" in text
     assert sweeps.current_points(None, folder, "gamma", config) == (None, "")
 
@@ -366,3 +371,85 @@ def test_the_committed_decision_is_the_rule_applied_to_the_committed_result():
     decision = json.loads((folder / "decision.json").read_text())
     again = sweeps.decide_reward_constants(json.loads((folder / "result.json").read_text()))
     assert {k: decision[k] for k in again} == again
+
+
+def _dueling_episodes(plain, dueling, episodes=10):
+    """Hand-made validation episodes: per seed (collisions, cans) counts out of ``episodes``
+    test episodes for each arm; the cans fall on the first episodes, one each."""
+    rows = []
+    for flag, arm in ((False, plain), (True, dueling)):
+        for seed, (collisions, cans) in zip((100, 101, 102), arm, strict=False):
+            rows += [
+                {
+                    "dueling": flag,
+                    "seed": seed,
+                    "episode": e,
+                    "collision": e < collisions,
+                    "goals": int(e < cans),
+                }
+                for e in range(episodes)
+            ]
+    return pd.DataFrame(rows)
+
+
+@pytest.mark.parametrize(
+    ("dueling", "adopt", "failed"),
+    [
+        # plain: 3, 3, 3 collisions in 10 (0.3), 9 cans in 10 (90 per 100) on every seed
+        (((2, 9), (2, 9), (3, 8)), True, []),  # 0.233: 0.067 fewer, on 2 seeds, 3.3 cans fewer
+        (((3, 9), (3, 9), (3, 9)), False, ["collisions_fewer_by", "seeds_fewer"]),  # as many
+        (((0, 9), (3, 9), (3, 9)), False, ["seeds_fewer"]),  # 0.1 fewer, but on one seed
+        (((2, 7), (2, 8), (2, 9)), True, []),  # 80 cans: exactly the 10 fewer the rule allows
+        (((2, 7), (2, 7), (2, 9)), False, ["goals_drop_at_most"]),  # 76.7: 13.3 fewer
+    ],
+)
+def test_the_dueling_rule_adopts_the_head_only_when_every_test_passes(dueling, adopt, failed):
+    from roughnav.papers.dqn_object_search import sweeps
+
+    plain = ((3, 9),) * 3
+    decision = sweeps.decide_dueling(_dueling_episodes(plain, dueling))
+    assert decision["adopt"] is adopt
+    assert [name for name, ok in decision["tests"].items() if not ok] == failed
+    assert decision["mean_collisions"]["plain"] == pytest.approx(0.3)
+    assert decision["mean_goals_per_100"]["plain"] == pytest.approx(90.0)
+    ci = decision["difference_ci"]
+    assert ci["low"] <= ci["value"] <= ci["high"] and "3 seeds" in ci["n"]
+
+
+def test_the_dueling_rule_refuses_runs_on_different_seeds():
+    from roughnav.papers.dqn_object_search import sweeps
+
+    with pytest.raises(ValueError, match="must be the same"):
+        sweeps.decide_dueling(_dueling_episodes(((3, 9),) * 3, ((2, 9),) * 2))
+
+
+def test_the_dueling_sentence_says_what_the_rule_decided(tmp_path):
+    import json
+
+    from roughnav.papers.dqn_object_search import sweeps
+
+    assert sweeps.dueling_validation_sentence(tmp_path) == ""
+    decision = sweeps.decide_dueling(_dueling_episodes(((3, 9),) * 3, ((2, 9), (2, 9), (3, 8))))
+    (tmp_path / "decision.json").write_text(json.dumps(decision))
+    text = sweeps.dueling_validation_sentence(tmp_path)
+    assert "0.233 collisions per episode" in text and "without it 0.300" in text
+    assert text.endswith("so quick adopts the head.")
+
+
+@pytest.mark.parametrize("dueling", [False, True])
+def test_the_dueling_field_picks_the_q_network_of_both_agents(dueling):
+    import dataclasses
+
+    from roughnav.agents.dqn import DuelingQNetwork
+
+    config = dataclasses.replace(DqnObjectSearchConfig().for_profile("smoke"), dueling=dueling)
+    env = train.make_env(config.detector_noise, reading=dqn_config.reading_of(config))
+    try:
+        for agent in ("dqn", "ddqn"):
+            p = DqnParams.of(config, agent)
+            assert p.dueling is dueling
+            model = train.build_model(p, env, seed=0)
+            assert isinstance(model.q_net, DuelingQNetwork) is dueling
+            assert isinstance(model.q_net_target, DuelingQNetwork) is dueling
+    finally:
+        env.close()

@@ -78,6 +78,12 @@ class DqnObjectSearchConfig(PaperConfig):
         "Sec. 3.6: SB2's default MLP, 2 x 64",
         at_least=1,
     )
+    dueling: bool = param(
+        False,
+        "a dueling head: Q = V + A - mean A, value and advantage each from its own hidden layers",
+        "SB2's DQN default (dueling=True), which the paper kept (Sec. 3.6); ours a plain MLP, "
+        "deviation 5 (roughnav.agents.dqn.DuelingDQNPolicy)",
+    )
     learning_starts: int = param(
         1000, "random-policy steps before learning", "SB2 default", at_least=0
     )
@@ -190,6 +196,7 @@ class DqnParams(TrainParams):
     exploration_fraction: float
     target_update_interval: int
     net_arch: tuple[int, ...]
+    dueling: bool
     learning_starts: int
     train_freq: int
     detector_noise: float
@@ -221,6 +228,7 @@ class DqnParams(TrainParams):
             exploration_fraction=config.exploration_fraction,
             target_update_interval=config.target_update_interval,
             net_arch=tuple(config.net_arch),
+            dueling=config.dueling,
             learning_starts=config.learning_starts,
             train_freq=config.train_freq,
             detector_noise=config.detector_noise,

@@ -11,7 +11,7 @@ from typing import Any
 
 import pandas as pd
 
-from roughnav.evaluation import interval_estimate
+from roughnav.evaluation import interval_estimate, seed_groups, two_level_difference
 from roughnav.papers.dqn_object_search.config import NOT_SETUP, DqnObjectSearchConfig
 from roughnav.paths import MANIFEST, RESULTS_DIR
 from roughnav.results import points_apart
@@ -113,11 +113,18 @@ def field_sweep_sentence(table: pd.DataFrame, field: str, adopted: Any) -> str:
     return text
 
 
+RAN_BEFORE = {"dueling": False}
+"""Setup fields added after runs had been saved, with the value every run made before the
+field existed ran with: a record without the field reads as that value. (Not every new field
+qualifies: ``reward_scale`` defaults to 0.01, but the runs before it used 1.)"""
+
+
 def setup_mismatch(values: Mapping[str, Any]) -> list[str]:
     """The setup fields of the ``paper`` profile that a saved run's config ``values`` lacks
-    or sets otherwise: a run made before a field existed, or under another reading, is not
-    a measurement of this setup."""
+    (outside :data:`RAN_BEFORE`) or sets otherwise: a run made before a field existed, or
+    under another reading, is not a measurement of this setup."""
     paper = DqnObjectSearchConfig().for_profile("paper").to_dict()
+    values = {**RAN_BEFORE, **values}
     return [
         name
         for name in paper
@@ -135,7 +142,7 @@ def current_points(
     if merged is None:
         return None, ""
     names = {p["name"]: p for p in json.loads((folder / MANIFEST).read_text())["points"]}
-    apart = points_apart(folder, reference, (field,), NOT_SETUP)
+    apart = points_apart(folder, reference, (field,), NOT_SETUP, defaults=RAN_BEFORE)
     stale = {names[name]["parameters"][field]: sorted(diff) for name, diff in apart.items()}
     if not stale:
         return merged, ""
@@ -220,4 +227,121 @@ def reward_validation_sentence(folder: Path = REWARD_VALIDATION) -> str:
         f"episodes with {d['robotis4_collisions_per_episode']:.3f} collisions per episode, "
         f"under the paper's {d['paper_goals_per_100']:.1f} with "
         f"{d['paper_collisions_per_episode']:.3f} ({d['n']}), {verdict}."
+    )
+
+
+DUELING_VALIDATION = RESULTS_DIR / "dqn_object_search" / "validation" / "dueling"
+"""The validation runs that judged SB2's dueling head for quick: ``episodes.csv`` (every test
+episode of both arms) from its ``validate.py``, ``decision.json`` from :func:`decide_dueling`."""
+
+DUELING_RULE = {"collisions_fewer_by": 0.03, "seeds_fewer": 2, "goals_drop_at_most": 10.0}
+"""The rule for quick to use SB2's dueling head (``dueling = True``) in place of a plain MLP,
+written here and in the validation's ``validate.py`` (session 21) before its runs: DDQN with the
+head, trained at the quick budget on validation seeds 100-102, has (a) a mean of collisions per
+test episode at least ``collisions_fewer_by`` below the plain MLP's on the same seeds, (b)
+fewer collisions on at least ``seeds_fewer`` of the three seeds, and (c) a mean of cans per 100
+episodes at most ``goals_drop_at_most`` below the plain MLP's; means over the seeds of each
+seed's 5 test runs x 100 episodes on evaluation seeds 7000 + 10 x seed, which no notebook run
+uses. The difference's CI is reported beside the rule, not used by it."""
+
+
+def decide_dueling(episodes: pd.DataFrame) -> dict[str, Any]:
+    """:data:`DUELING_RULE` applied to the validation's test episodes (columns ``dueling``,
+    ``seed``, ``goals``, ``collision``; the same seeds under both): per-seed and mean
+    collisions per episode and cans per 100 episodes, the seeds with fewer collisions, the
+    two-level bootstrap CI of the collisions' difference (dueling - plain) and ``adopt``.
+
+    Raises:
+        ValueError: when the two arms were not run on the same seeds, or one has no episode.
+    """
+    table = episodes.assign(collision=episodes["collision"].astype(float))
+    arms = {flag: table[table["dueling"] == flag] for flag in (True, False)}
+    seeds = {flag: sorted(arm["seed"].unique()) for flag, arm in arms.items()}
+    if not seeds[True] or seeds[True] != seeds[False]:
+        raise ValueError(
+            f"dueling validation: seeds {seeds[True]} with the head and {seeds[False]} without "
+            "must be the same and not empty"
+        )
+    per_seed = {
+        flag: arm.groupby("seed").agg(collisions=("collision", "mean"), goals=("goals", "mean"))
+        for flag, arm in arms.items()
+    }
+    new, old = per_seed[True], per_seed[False]
+    fewer_by = float(old["collisions"].mean() - new["collisions"].mean())
+    fewer_on = int((new["collisions"] < old["collisions"]).sum())
+    goals_drop = float(100.0 * (old["goals"].mean() - new["goals"].mean()))
+    ci = two_level_difference(
+        seed_groups(arms[True], "collision"), seed_groups(arms[False], "collision")
+    )
+    rule = DUELING_RULE
+    tests = {
+        "collisions_fewer_by": fewer_by >= rule["collisions_fewer_by"] - 1e-9,
+        "seeds_fewer": fewer_on >= rule["seeds_fewer"],
+        "goals_drop_at_most": goals_drop <= rule["goals_drop_at_most"] + 1e-9,
+    }
+
+    def seeds_of(frame: pd.DataFrame, column: str, scale: float = 1.0) -> dict[str, float]:
+        return {str(k): round(scale * float(v), 4) for k, v in frame[column].items()}
+
+    return {
+        "collisions_per_episode": {
+            "dueling": seeds_of(new, "collisions"),
+            "plain": seeds_of(old, "collisions"),
+        },
+        "goals_per_100": {
+            "dueling": seeds_of(new, "goals", 100.0),
+            "plain": seeds_of(old, "goals", 100.0),
+        },
+        "mean_collisions": {
+            "dueling": round(float(new["collisions"].mean()), 4),
+            "plain": round(float(old["collisions"].mean()), 4),
+        },
+        "mean_goals_per_100": {
+            "dueling": round(100.0 * float(new["goals"].mean()), 2),
+            "plain": round(100.0 * float(old["goals"].mean()), 2),
+        },
+        "collisions_fewer_by": round(fewer_by, 4),
+        "seeds_fewer": fewer_on,
+        "goals_drop": round(goals_drop, 2),
+        "difference_ci": {
+            "value": ci.value,
+            "low": ci.low,
+            "high": ci.high,
+            "n": ci.n,
+            "method": ci.method,
+        },
+        "tests": tests,
+        "adopt": all(tests.values()),
+        "n": f"{len(seeds[True])} validation seeds x {len(arms[True]) // len(seeds[True])} "
+        "test episodes an arm",
+    }
+
+
+def dueling_validation_sentence(folder: Path = DUELING_VALIDATION) -> str:
+    """What the validation runs for the dueling head decided, from ``decision.json`` in
+    ``folder``; "" where it is absent."""
+    path = folder / "decision.json"
+    if not path.is_file():
+        return ""
+    d = json.loads(path.read_text())
+    ci = d["difference_ci"]
+    failed = [name.replace("_", " ") for name, ok in d["tests"].items() if not ok]
+    verdict = (
+        "so quick adopts the head"
+        if d["adopt"]
+        else f"so quick keeps a plain MLP (the rule's tests failed: {', '.join(failed)})"
+    )
+    zero = (
+        " (the CI includes zero: the rule decides, not the CI)"
+        if ci["low"] <= 0 <= ci["high"]
+        else ""
+    )
+    return (
+        "SB2's dueling head, judged on validation seeds by the rule written before the runs: "
+        f"DDQN with it had {d['mean_collisions']['dueling']:.3f} collisions per episode and "
+        f"{d['mean_goals_per_100']['dueling']:.1f} cans per 100 episodes, without it "
+        f"{d['mean_collisions']['plain']:.3f} and {d['mean_goals_per_100']['plain']:.1f} "
+        f"(fewer collisions on {d['seeds_fewer']} of the seeds; difference "
+        f"{ci['value']:+.3f} [{ci['low']:+.3f}, {ci['high']:+.3f}], {ci['method']}, "
+        f"{ci['n']}{zero}; {d['n']}), {verdict}."
     )

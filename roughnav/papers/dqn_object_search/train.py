@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 import roughnav  # noqa: F401  (registers the envs)
-from roughnav.agents.dqn import DoubleDQN, TdLoggingDQN
+from roughnav.agents.dqn import DoubleDQN, DuelingDQNPolicy, TdLoggingDQN
 from roughnav.agents.training import EpisodeLogger, finish_run
 from roughnav.config import ParameterError
 from roughnav.devices import resolve_device
@@ -111,7 +111,7 @@ def _summary(episodes: pd.DataFrame) -> dict[str, float]:
 def build_model(p: DqnParams, env: gym.Env, seed: int) -> TdLoggingDQN:
     """The learner of one run on ``env``: Table 2's values and the config's learner fields."""
     return agent_class(p.agent)(
-        "MlpPolicy",
+        DuelingDQNPolicy if p.dueling else "MlpPolicy",
         env,
         learning_rate=p.learning_rate,
         # the buffer never holds more than the run's steps; a larger one changes nothing
