@@ -138,9 +138,11 @@ pd.DataFrame(
 #    Table 2's values; what Table 2 leaves out takes SB2's DQN defaults (one gradient step
 #    per environment step, 1000 random steps first, Huber loss, gradient norm clipped at 10).
 #    SB2's DQN class runs Double DQN *by default* (`double_q=True`) with a dueling MLP
-#    (`dueling=True`); the paper does not say whether its "DQN" turned either off. Ours are
-#    plain MLPs: `dqn` bootstraps from the target network's max, `ddqn` lets the online
-#    network choose (eq. 3, `roughnav.agents.dqn.DoubleDQN`). **Reward scale**: the TD
+#    (`dueling=True`); the paper does not say whether its "DQN" turned either off. `dqn`
+#    bootstraps from the target network's max, `ddqn` lets the online network choose (eq. 3,
+#    `roughnav.agents.dqn.DoubleDQN`); both are plain MLPs unless `dueling` is set (SB2's
+#    head, `roughnav.agents.dqn.DuelingDQNPolicy`; judged for quick on validation seeds in
+#    section 6, and the config table says which this run used). **Reward scale**: the TD
 #    targets use the rewards times 0.01 (`reward_scale`), see section 2.
 # 6. **Budget.** `paper` trains 150,000 steps per agent on 5 seeds. `quick` trains both agents
 #    on the seeds and at the step count its config table shows; ε anneals over the same first
@@ -405,7 +407,7 @@ measured.update(analysis.gamma_measurements(merged))
 # learn under it, and how often they collide (collisions per test episode, from each point's
 # per-seed Table 3). None of them chose a setting: the reading was chosen by the oracle and
 # the paper's sentence, the reward scale on validation seeds (section 2), the reward
-# constants on validation seeds too (the sentence after the tables).
+# constants and SB2's dueling head on validation seeds too (the sentences after the tables).
 
 # %%
 for sweep_name, field in sweeps.FIELD_SWEEPS.items():
@@ -426,6 +428,7 @@ for sweep_name, field in sweeps.FIELD_SWEEPS.items():
     display(reading_table.round({**shown, **{c: 3 for c in reading_table if "collision" in c}}))
     display(Markdown(sweeps.field_sweep_sentence(reading_table, field, getattr(config, field))))
 display(Markdown(sweeps.reward_validation_sentence()))
+display(Markdown(sweeps.dueling_validation_sentence()))
 
 # %% [markdown]
 # ## 7. The paper against ours
