@@ -215,7 +215,7 @@ class A3cRoughTerrainConfig(PaperConfig):
             "eval_episodes": 2,
         },
         "quick": {
-            "seeds": (0, 1),
+            "seeds": (0, 1, 2),
             "workers": 2,
             "total_steps": 60_000,
             "depth_size": 32,
