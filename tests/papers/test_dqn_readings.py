@@ -453,3 +453,15 @@ def test_the_dueling_field_picks_the_q_network_of_both_agents(dueling):
             assert isinstance(model.q_net_target, DuelingQNetwork) is dueling
     finally:
         env.close()
+
+
+def test_the_committed_dueling_decision_is_the_rule_applied_to_the_committed_episodes():
+    import json
+
+    from roughnav.papers.dqn_object_search import sweeps
+
+    folder = sweeps.DUELING_VALIDATION
+    decision = json.loads((folder / "decision.json").read_text())
+    again = json.loads(json.dumps(sweeps.decide_dueling(pd.read_csv(folder / "episodes.csv"))))
+    assert again == decision
+    assert set(decision["collisions_per_episode"]["plain"]) == {"100", "101", "102"}

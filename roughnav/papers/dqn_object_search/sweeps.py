@@ -325,11 +325,17 @@ def dueling_validation_sentence(folder: Path = DUELING_VALIDATION) -> str:
         return ""
     d = json.loads(path.read_text())
     ci = d["difference_ci"]
-    failed = [name.replace("_", " ") for name, ok in d["tests"].items() if not ok]
+    rule = DUELING_RULE
+    names = {
+        "collisions_fewer_by": f"at least {rule['collisions_fewer_by']:g} fewer collisions",
+        "seeds_fewer": f"fewer collisions on at least {rule['seeds_fewer']} seeds",
+        "goals_drop_at_most": f"at most {rule['goals_drop_at_most']:g} fewer cans",
+    }
+    failed = [names[name] for name, ok in d["tests"].items() if not ok]
     verdict = (
         "so quick adopts the head"
         if d["adopt"]
-        else f"so quick keeps a plain MLP (the rule's tests failed: {', '.join(failed)})"
+        else f"so quick keeps a plain MLP (the rule asked for {'; '.join(failed)})"
     )
     zero = (
         " (the CI includes zero: the rule decides, not the CI)"
@@ -341,7 +347,7 @@ def dueling_validation_sentence(folder: Path = DUELING_VALIDATION) -> str:
         f"DDQN with it had {d['mean_collisions']['dueling']:.3f} collisions per episode and "
         f"{d['mean_goals_per_100']['dueling']:.1f} cans per 100 episodes, without it "
         f"{d['mean_collisions']['plain']:.3f} and {d['mean_goals_per_100']['plain']:.1f} "
-        f"(fewer collisions on {d['seeds_fewer']} of the seeds; difference "
+        f"(fewer collisions on {d['seeds_fewer']} of the seeds; with minus without "
         f"{ci['value']:+.3f} [{ci['low']:+.3f}, {ci['high']:+.3f}], {ci['method']}, "
-        f"{ci['n']}{zero}; {d['n']}), {verdict}."
+        f"{ci['n']}{zero}), {verdict}."
     )
