@@ -273,12 +273,14 @@ display(shares)
 # %% [markdown]
 # Which way each policy turns: a turn in place with the goal more than 0.2 rad off the
 # heading is toward the goal or away from it. The straight-to-goal heuristic turns toward it
-# by construction; a policy that ignores the bearing turns each way about as often.
+# by construction; a policy that ignores the bearing turns each way about as often. A policy
+# that drives backward to a goal behind it steers its rear at the goal, and those turns count
+# as away: the last column, the share of steps driven in reverse, tells the two apart.
 
 # %%
 turns = analysis.turn_table(test)
 save_table(turns, out, "turns")
-display(turns)
+display(turns.round({"share toward": 3, "share of steps in reverse": 3}))
 print(analysis.turn_sentence(turns))
 
 # %% [markdown]

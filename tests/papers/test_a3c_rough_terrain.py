@@ -460,6 +460,7 @@ def test_the_committed_orientation_decision_is_the_rule_applied_to_its_episodes(
 def test_the_heuristic_only_turns_toward_the_goal_and_a_constant_left_turn_both_ways():
     table = smoke_episodes(evaluate.HeuristicPolicy(), 1)
     assert table["turns_toward"].iloc[0] > 0 and table["turns_away"].iloc[0] == 0
+    assert table["reverse_steps"].iloc[0] == 0  # it only ever drives forward
 
     class AlwaysLeft:
         def reset(self):
@@ -471,6 +472,14 @@ def test_the_heuristic_only_turns_toward_the_goal_and_a_constant_left_turn_both_
     spun = smoke_episodes(AlwaysLeft(), 1).iloc[0]  # a spin passes the goal on both sides
     assert spun["turns_toward"] > 0 and spun["turns_away"] > 0
 
+    class AlwaysBack(AlwaysLeft):
+        def act(self, obs):
+            return evaluate.BACKWARD
+
+    backed = smoke_episodes(AlwaysBack(), 1).iloc[0]
+    assert backed["reverse_steps"] == backed["steps"] > 0
+    assert backed["turns_toward"] == backed["turns_away"] == 0
+
 
 def test_the_turn_table_pools_each_policys_episodes_and_splits_the_agent_by_seed():
     test = pd.DataFrame({
@@ -478,11 +487,18 @@ def test_the_turn_table_pools_each_policys_episodes_and_splits_the_agent_by_seed
         "seed": [0, 0, 1, 0],
         "turns_toward": [3, 1, 2, 10],
         "turns_away": [1, 3, 6, 0],
+        "reverse_steps": [5, 5, 30, 0],
+        "steps": [10, 10, 40, 20],
     })  # fmt: skip
     turns = analysis.turn_table(test)
     assert turns["share toward"].tolist() == [0.5, 0.25, 1.0]
+    assert turns["share of steps in reverse"].tolist() == [0.5, 0.75, 0.0]
     text = analysis.turn_sentence(turns)
     assert "A3C (ours) 0.38 (per seed 0.50, 0.25); straight to goal 1.00." in text
+    assert text.endswith(
+        "the share of steps in reverse tells apart: A3C (ours) 0.62 (per seed 0.50, 0.75); "
+        "straight to goal 0.00."
+    )
     assert text.startswith("Of the turns in place chosen with the goal more than 0.2 rad off")
 
 

@@ -204,8 +204,9 @@ def outcome_shares(test: pd.DataFrame) -> pd.DataFrame:
 
 def turn_table(test: pd.DataFrame) -> pd.DataFrame:
     """Per policy (and seed, for the agent): the turns in place chosen with the goal off the
-    heading, toward it and away from it, and the share toward it, over every test episode
-    (columns ``turns_toward`` and ``turns_away`` of the test table)."""
+    heading, toward it and away from it, the share toward it, and the share of steps driven
+    backward, over every test episode (columns ``turns_toward``, ``turns_away``,
+    ``reverse_steps`` and ``steps`` of the test table)."""
     rows = []
     for (policy, seed), part in test.groupby(["policy", "seed"], sort=False):
         toward, away = int(part["turns_toward"].sum()), int(part["turns_away"].sum())
@@ -216,6 +217,8 @@ def turn_table(test: pd.DataFrame) -> pd.DataFrame:
                 "turns toward the goal": toward,
                 "turns away": away,
                 "share toward": toward / (toward + away) if toward + away else float("nan"),
+                "share of steps in reverse": float(part["reverse_steps"].sum())
+                / max(int(part["steps"].sum()), 1),
             }
         )
     return pd.DataFrame(rows)
@@ -223,20 +226,27 @@ def turn_table(test: pd.DataFrame) -> pd.DataFrame:
 
 def turn_sentence(turns: pd.DataFrame) -> str:
     """What :func:`turn_table` shows: each policy's share of turns toward the goal."""
-    parts = []
+    parts, reversing = [], []
     for policy, part in turns.groupby("policy", sort=False):
         toward = part["turns toward the goal"].sum()
         total = toward + part["turns away"].sum()
         share = f"{toward / total:.2f}" if total else "no turns"
-        seeds = ""
+        seeds = reverse = ""
         if len(part) > 1:
             seeds = " (per seed " + ", ".join(f"{v:.2f}" for v in part["share toward"]) + ")"
+            reverse = " (per seed " + ", ".join(
+                f"{v:.2f}" for v in part["share of steps in reverse"]
+            ) + ")"  # fmt: skip
         parts.append(f"{policy} {share}{seeds}")
+        steps = part["share of steps in reverse"]
+        reversing.append(f"{policy} {steps.mean():.2f}{reverse}")
     return (
         f"Of the turns in place chosen with the goal more than {TURN_TOLERANCE:g} rad off the "
         "heading, the share toward the goal: " + "; ".join(parts) + ". 1.00 is every such "
         "turn toward the goal (the heuristic's, by construction); about 0.5 is either way "
-        "as often (random, or spinning in place); well below 0.5 is turning away from it."
+        "as often (random, or spinning in place); well below 0.5 is turning away from it, "
+        "or steering the rear at a goal behind while driving backward to it, which is what "
+        "the share of steps in reverse tells apart: " + "; ".join(reversing) + "."
     )
 
 

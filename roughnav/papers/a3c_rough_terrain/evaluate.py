@@ -128,10 +128,12 @@ def run_episodes(
 
     Columns: ``episode``, ``outcome`` (:data:`OUTCOMES`), ``steps``, ``time_s``,
     ``start_distance_m``, ``final_distance_m``, ``path_m``, ``action_time_s`` (the policy's
-    mean wall time per action), and ``turns_toward`` and ``turns_away``: the turns in place
+    mean wall time per action), ``turns_toward`` and ``turns_away``: the turns in place
     it chose with the goal more than :data:`TURN_TOLERANCE` off its heading, toward the goal
-    (left with the goal on the left) or away from it. With ``record`` the poses, the terrain
-    and the goal of every episode are in ``attrs["episodes"]``.
+    (left with the goal on the left) or away from it, and ``reverse_steps``: the steps it
+    drove backward (a vehicle reversing to a goal behind it steers its rear at the goal, and
+    those turns count as away). With ``record`` the poses, the terrain and the goal of every
+    episode are in ``attrs["episodes"]``.
     """
     env = make_env(
         size_m=size_m(size_m2),
@@ -152,6 +154,7 @@ def run_episodes(
             poses = [(s.x, s.y, s.z, s.yaw)]
             start_distance, act_time, steps = float(info["distance"]), 0.0, 0
             turns = {True: 0, False: 0}  # toward the goal, away from it
+            reverse = 0
             while True:
                 t0 = time.perf_counter()
                 action = policy.act(obs)
@@ -159,6 +162,7 @@ def run_episodes(
                 bearing = float(obs["orientation"][2]) * math.pi
                 if action in (LEFT, RIGHT) and abs(bearing) > TURN_TOLERANCE:
                     turns[(action == LEFT) == (bearing > 0)] += 1
+                reverse += action == BACKWARD
                 obs, _, terminated, truncated, info = env.step(action)
                 steps += 1
                 s = env.robot.state()
@@ -178,6 +182,7 @@ def run_episodes(
                     "action_time_s": act_time / steps,
                     "turns_toward": turns[True],
                     "turns_away": turns[False],
+                    "reverse_steps": reverse,
                 }
             )
             if record:
