@@ -12,7 +12,7 @@ sweeps:
   budget:
     profile: quick
     grid:
-      total_steps: [60000, 240000, 480000]   # quick's budget, four and eight times it
+      total_steps: [60000, 240000]   # quick's budget, and four times it
     jobs: 1                          # one point at a time ...
     cpus_per_point: 2                # ... its two workers on the two cores
   seeds_paper:
