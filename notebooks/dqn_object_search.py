@@ -287,6 +287,19 @@ measured = {**analysis.test_measurements(run), **analysis.training_measurements(
 Markdown(analysis.table3_sentence(measured))
 
 # %% [markdown]
+# What the collisions hit. Issue #18's bar asks DDQN for fewer than 0.2 collisions per test
+# episode, so where its collisions come from matters: the two moving cylinders (0.1 m/s, to
+# and fro along fixed lines across the arena, as fast as the scripted obstacles of ROBOTIS
+# stage 4, which step about 1 cm per 0.1 s), the four static obstacles, or the wall. The env
+# names the nearest of them at the colliding step (`info["hit"]`).
+
+# %%
+by_hit = analysis.collisions_by_hit(test_episodes)
+save_table(by_hit, out, "collisions_by_hit")
+display(by_hit.round(3))
+Markdown(analysis.hit_sentence(by_hit))
+
+# %% [markdown]
 # Aggregated over seeds, beside the paper's numbers (which come from one agent of each kind
 # and 100-episode tests; at another `eval_episodes` the counts scale with it), and the
 # difference DDQN − DQN in cans per 100 test episodes, as a two-level bootstrap:

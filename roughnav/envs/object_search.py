@@ -377,8 +377,9 @@ class ObjectSearchEnv(FlatNavEnv):
 
     ## Episode End
     Terminated on a collision: the robot's centre within ``COLLISION_RANGE`` (0.13 m) of an
-    obstacle or wall, checked on the exact geometry (``collision``). Reaching the can (the
-    centre within 0.2 m, not in a colliding step) sets ``is_success``, counts
+    obstacle or wall, checked on the exact geometry (``collision``; ``hit`` names what was
+    nearest then, ``wall``, ``static`` or ``moving``, and is ``""`` on every other step).
+    Reaching the can (the centre within 0.2 m, not in a colliding step) sets ``is_success``, counts
     ``goals_reached`` and respawns the can; it does not end the episode. Truncated after
     100 steps (Sec. 4): from the episode start under the default reading, from the last can
     reached under ``SearchReading(step_limit="target")`` (then wrap it in :class:`AttemptLimit`
@@ -561,6 +562,7 @@ class ObjectSearchEnv(FlatNavEnv):
         )
         info = {"is_success": reached, "collision": collided, **self._info(state, event)}
         info["attempt_steps"] = self._attempt_steps
+        info["hit"] = self.arena.nearest_kind(state.x, state.y) if collided else ""
         return terms, collided, info
 
     def place(

@@ -12,8 +12,8 @@ import roughnav  # noqa: F401
 from roughnav.config import ParameterError
 from roughnav.envs import object_search as search
 from roughnav.envs.object_search import SearchReading, SearchReward
+from roughnav.papers.dqn_object_search import analysis, oracle, train
 from roughnav.papers.dqn_object_search import config as dqn_config
-from roughnav.papers.dqn_object_search import oracle, train
 from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, DqnParams
 
 
@@ -91,6 +91,45 @@ def test_the_can_survives_a_collision_reset_only_when_the_reading_keeps_it(keep)
     assert (info["target"] == before) == keep
     _, info = env.reset(seed=5)  # a seeded reset starts afresh in either reading
     env.close()
+
+
+def test_a_collision_names_what_it_hit():
+    env = train.make_env(0.0)
+    env.reset(seed=5)
+    base = env.unwrapped
+    base.robot.reset(2.8, 0.0, 0.0)  # facing the wall at x = 3
+    for _ in range(5):
+        _, _, terminated, _, info = env.step(2)
+        assert info["hit"] == ("wall" if terminated else "")
+        if terminated:
+            break
+    assert terminated and info["collision"]
+    env.reset(seed=5)
+    mover = base.arena.moving_positions()[0]  # its first waypoint, (-2.4, 0.75)
+    base.robot.reset(float(mover[0]) + 0.35, float(mover[1]), math.pi)  # facing it, 0.2 m off
+    _, _, terminated, _, info = env.step(2)
+    assert terminated and info["hit"] == "moving"
+    env.close()
+
+
+def test_collisions_by_hit_on_hand_made_episodes():
+    episodes = pd.DataFrame({
+        "variant": ["ddqn"] * 4 + ["dqn"] * 2,
+        "seed": [0, 0, 1, 1, 0, 0],
+        "collision": [True, False, True, True, False, False],
+        "hit": ["moving", "", "static", "moving", "", ""],
+    })  # fmt: skip
+    table = analysis.collisions_by_hit(episodes).set_index(["variant", "seed"])
+    assert table.loc[("ddqn", 0), ["collisions", "moving", "static", "wall"]].tolist() == [
+        0.5, 0.5, 0.0, 0.0]  # fmt: skip
+    assert table.loc[("ddqn", 1), "collisions"] == 1.0
+    assert table.loc[("ddqn", 1), "share moving"] == 0.5
+    assert table.loc[("dqn", 0), "collisions"] == 0.0
+    assert math.isnan(table.loc[("dqn", 0), "share moving"])
+    assert analysis.hit_sentence(table.reset_index()) == (
+        "DQN collided in none of its 2 test episodes; DDQN collided in 3 of its 4 test "
+        "episodes (2 moving, 1 static, 0 wall; 67% with a moving obstacle)."
+    )
 
 
 def test_control_period_and_reward_constants():

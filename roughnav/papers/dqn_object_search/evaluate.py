@@ -77,6 +77,7 @@ def run_episodes(policy: Policy, env: gym.Env, episodes: int, seed: int) -> pd.D
                 "episode": k,
                 "goals": info["goals_reached"],
                 "collision": bool(info["collision"]),
+                "hit": info["hit"],
                 "steps": steps,
                 "return": ret,
                 "assumed": assumed,
