@@ -8,6 +8,7 @@ import math
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -511,3 +512,32 @@ def test_the_committed_gae_decision_is_the_rule_applied_to_its_episodes():
     text = analysis.gae_validation_sentence()
     assert text.startswith("The policy step's advantage estimate, judged on validation seeds")
     assert ("so quick keeps eq. 2's advantage" in text) != committed["adopt"]
+
+
+def _entropy_episodes(successes: dict[float, tuple[int, int, int]]) -> pd.DataFrame:
+    """Hand-made validation episodes: per weight, the successes of seeds 500-502 in 10."""
+    rows = [
+        {"entropy_coef": coef, "seed": seed, "outcome": "success" if k < won else "timeout"}
+        for coef, wins in successes.items()
+        for seed, won in zip((500, 501, 502), wins, strict=True)
+        for k in range(10)
+    ]
+    return pd.DataFrame(rows)
+
+
+def test_the_lower_entropy_rules_adopt_the_better_passing_weight_or_keep_the_papers():
+    # 0.001 gains 0.2 on all three seeds, 0 gains 0.4 on two: both pass, 0 is higher
+    both = analysis.decide_entropy_low(_entropy_episodes(
+        {0.01: (2, 2, 2), 0.001: (4, 4, 4), 0.0: (8, 8, 2)}))  # fmt: skip
+    assert both["candidates"]["0.001"]["adopt"] and both["candidates"]["0.0"]["adopt"]
+    assert both["candidates"]["0.0"]["gain"] == pytest.approx(0.4)
+    assert both["adopt"] and both["entropy_coef_for_quick"] == 0.0
+    # a tie of the means goes to the larger weight
+    tie = analysis.decide_entropy_low(_entropy_episodes(
+        {0.01: (2, 2, 2), 0.001: (4, 4, 4), 0.0: (6, 4, 2)}))  # fmt: skip
+    assert tie["entropy_coef_for_quick"] == 0.001
+    # 0 gains 0.1 on one seed only and 0.001 under 0.1: neither passes
+    none = analysis.decide_entropy_low(_entropy_episodes(
+        {0.01: (2, 2, 2), 0.001: (3, 2, 3), 0.0: (5, 2, 2)}))  # fmt: skip
+    assert not none["adopt"] and none["entropy_coef_for_quick"] == 0.01
+    assert analysis.entropy_low_sentence(Path("/nonexistent")) == ""
