@@ -284,6 +284,19 @@ display(turns.round({"share toward": 3, "share of steps in reverse": 3}))
 print(analysis.turn_sentence(turns))
 
 # %% [markdown]
+# How decided the trained network is: its action distribution's entropy and the probability
+# of its likeliest action, averaged over its test steps. The tables above play it greedily;
+# a network near a uniform choice acts on the argmax of nearly equal logits, which tells
+# little about what it learned (session 22 found quick's agents trained with the paper's
+# entropy weight there: 1.384 nats of 1.386).
+
+# %%
+decided = analysis.decisiveness_table(test)
+save_table(decided, out, "decisiveness")
+display(decided.round(3))
+print(analysis.decisiveness_sentence(decided))
+
+# %% [markdown]
 # ## 7. Action time and training throughput
 #
 # The paper selects an action in 0.074 s. Ours is the mean wall time of the network's forward
@@ -405,6 +418,16 @@ print(analysis.orientation_validation_sentence())
 
 # %%
 print(analysis.gae_validation_sentence())
+
+# %% [markdown]
+# With the bearing read as sine and cosine, the entropy weight was judged again, at 0.001 and
+# at 0 (`results/a3c_rough_terrain/validation/entropy_low`; its README has the diagnosis
+# that prompted it: quick's agents trained at 0.01 ended with all but uniform action
+# distributions, the entropy term's steady pull outweighing a policy gradient that is mostly
+# noise at eq. 4's small rewards):
+
+# %%
+print(analysis.entropy_low_sentence())
 
 # %% [markdown]
 # ### More training: the budget sweep

@@ -538,6 +538,8 @@ class A3CPolicy:
         self.sample = sample
         self.generator = torch.Generator().manual_seed(seed)
         self.state = model.initial_state()
+        self.probabilities: np.ndarray | None = None
+        """The action distribution of the last :meth:`act` (None before the first)."""
 
     def reset(self) -> None:
         self.state = self.model.initial_state()
@@ -545,6 +547,7 @@ class A3CPolicy:
     def act(self, obs: Any) -> int:
         with torch.no_grad():
             logits, _, self.state = self.model.step(obs, self.state)
+            self.probabilities = torch.softmax(logits, dim=-1).numpy()
         return _sample(logits, self.generator) if self.sample else int(logits.argmax())
 
     def save(self, path: Path) -> None:

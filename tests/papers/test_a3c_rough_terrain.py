@@ -17,10 +17,12 @@ import torch
 from gymnasium.utils.env_checker import check_env
 
 from roughnav import registry
+from roughnav.agents.a3c import A3CPolicy
 from roughnav.evaluation import two_level_bootstrap
 from roughnav.experiment import AGENTS_DIR, Progress, run_all
 from roughnav.papers.a3c_rough_terrain import analysis, evaluate, train
 from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, STUCK_SECONDS
+from roughnav.papers.a3c_rough_terrain.network import TerrainA3CNet
 
 SMOKE = registry.resolve("a3c_rough_terrain", "smoke")
 
@@ -541,3 +543,33 @@ def test_the_lower_entropy_rules_adopt_the_better_passing_weight_or_keep_the_pap
         {0.01: (2, 2, 2), 0.001: (3, 2, 3), 0.0: (5, 2, 2)}))  # fmt: skip
     assert not none["adopt"] and none["entropy_coef_for_quick"] == 0.01
     assert analysis.entropy_low_sentence(Path("/nonexistent")) == ""
+
+
+def test_decisiveness_weights_each_episode_by_its_steps_and_skips_the_baselines():
+    test = pd.DataFrame({
+        "policy": ["a3c", "a3c", "a3c", "heuristic"],
+        "seed": [0, 0, 1, 0],
+        "steps": [10, 30, 20, 5],
+        "policy_entropy": [1.0, 1.4, 1.2, float("nan")],
+        "likeliest_p": [0.5, 0.3, 0.4, float("nan")],
+        "outcome": ["success", "timeout", "success", "success"],
+    })  # fmt: skip
+    table = analysis.decisiveness_table(test)
+    assert table["seed"].tolist() == [0, 1]
+    assert table["entropy (nats)"].tolist() == pytest.approx([1.3, 1.2])  # (10 + 42) / 40
+    assert table["likeliest action p"].tolist() == pytest.approx([0.35, 0.4])
+    assert table["greedy success"].tolist() == [0.5, 1.0]
+    assert analysis.decisiveness_sentence(table).endswith(
+        "seed 0 1.300 nats and 0.35, seed 1 1.200 nats and 0.40. A uniform choice among the "
+        "four primitives is 1.386 nats and 0.25."
+    )
+
+
+def test_a_trained_policys_test_episodes_carry_its_action_distribution():
+    kwargs = {"depth_size": 32, "elevation_size": 48, "lstm_size": 8, "train_conv": False}
+    torch.manual_seed(0)
+    policy = A3CPolicy(TerrainA3CNet(**kwargs), train.NETWORK, kwargs)
+    row = smoke_episodes(policy, 1).iloc[0]
+    assert 0.0 < row["policy_entropy"] <= analysis.UNIFORM_ENTROPY + 1e-9
+    assert 0.25 <= row["likeliest_p"] <= 1.0
+    assert math.isnan(smoke_episodes(evaluate.HeuristicPolicy(), 1).iloc[0]["policy_entropy"])

@@ -250,6 +250,46 @@ def turn_sentence(turns: pd.DataFrame) -> str:
     )
 
 
+UNIFORM_ENTROPY = float(np.log(4))
+"""The entropy (nats) of a uniform choice among the four primitives: 1.386."""
+
+
+def decisiveness_table(test: pd.DataFrame) -> pd.DataFrame:
+    """Per trained seed, over its test steps (every cell): the mean entropy of the network's
+    action distribution and the mean probability of its likeliest action, beside its greedy
+    success. A policy near :data:`UNIFORM_ENTROPY` and 0.25 has learned almost nothing: its
+    greedy action is the argmax of nearly equal logits."""
+    agent = test[test["policy"] == VARIANT]
+    rows = []
+    for seed, g in agent.groupby("seed", sort=True):
+        w = g["steps"]
+        rows.append(
+            {
+                "seed": int(seed),
+                "entropy (nats)": float((g["policy_entropy"] * w).sum() / w.sum()),
+                "likeliest action p": float((g["likeliest_p"] * w).sum() / w.sum()),
+                "greedy success": float((g["outcome"] == "success").mean()),
+                "episodes": len(g),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def decisiveness_sentence(table: pd.DataFrame) -> str:
+    """What :func:`decisiveness_table` shows, against a uniform choice."""
+    if table.empty:
+        return "No trained agent's test episodes."
+    per = ", ".join(
+        f"seed {int(r['seed'])} {r['entropy (nats)']:.3f} nats and {r['likeliest action p']:.2f}"
+        for _, r in table.iterrows()
+    )
+    return (
+        f"The trained policies' action distributions over their test steps (entropy; mean "
+        f"probability of the likeliest action): {per}. A uniform choice among the four "
+        f"primitives is {UNIFORM_ENTROPY:.3f} nats and 0.25."
+    )
+
+
 def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
     """Every claim's metric (the ``metric`` of its rule) from the test episodes."""
     out: dict[str, Estimate | str] = {}

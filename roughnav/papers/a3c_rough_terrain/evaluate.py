@@ -132,8 +132,11 @@ def run_episodes(
     it chose with the goal more than :data:`TURN_TOLERANCE` off its heading, toward the goal
     (left with the goal on the left) or away from it, and ``reverse_steps``: the steps it
     drove backward (a vehicle reversing to a goal behind it steers its rear at the goal, and
-    those turns count as away). With ``record`` the poses, the terrain and the goal of every
-    episode are in ``attrs["episodes"]``.
+    those turns count as away); for a trained network, ``policy_entropy`` (nats; log 4 = 1.386
+    is uniform) and ``likeliest_p``, the mean over the steps of its action distribution's
+    entropy and of the probability of its likeliest action (NaN for the baselines). With
+    ``record`` the poses, the terrain and the goal of every episode are in
+    ``attrs["episodes"]``.
     """
     env = make_env(
         size_m=size_m(size_m2),
@@ -144,6 +147,7 @@ def run_episodes(
         stuck_rule=stuck_rule,
     )
     rows, recorded = [], []
+    learned = isinstance(policy, A3CPolicy)
     try:
         for k in range(first, first + n_episodes):
             obs, info = env.reset(seed=seed_base + k)
@@ -155,10 +159,15 @@ def run_episodes(
             start_distance, act_time, steps = float(info["distance"]), 0.0, 0
             turns = {True: 0, False: 0}  # toward the goal, away from it
             reverse = 0
+            entropy, likeliest = 0.0, 0.0  # of the network's action distribution, summed
             while True:
                 t0 = time.perf_counter()
                 action = policy.act(obs)
                 act_time += time.perf_counter() - t0
+                if isinstance(policy, A3CPolicy) and policy.probabilities is not None:
+                    p = policy.probabilities
+                    entropy -= float(np.sum(p * np.log(np.maximum(p, 1e-12))))
+                    likeliest += float(p.max())
                 bearing = float(obs["orientation"][2]) * math.pi
                 if action in (LEFT, RIGHT) and abs(bearing) > TURN_TOLERANCE:
                     turns[(action == LEFT) == (bearing > 0)] += 1
@@ -183,6 +192,8 @@ def run_episodes(
                     "turns_toward": turns[True],
                     "turns_away": turns[False],
                     "reverse_steps": reverse,
+                    "policy_entropy": entropy / steps if learned else math.nan,
+                    "likeliest_p": likeliest / steps if learned else math.nan,
                 }
             )
             if record:
