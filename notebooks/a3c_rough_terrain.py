@@ -141,6 +141,12 @@ config.table()
 #    norms clipped at 40 (unstated; common A3C practice).
 # 8. **Seeds.** The paper reports one training; we train several seeds and judge with a
 #    two-level bootstrap over seeds and test episodes.
+# 9. **Entropy weight.** `quick` trains with ζ = 0, no entropy term, where the paper has
+#    0.01. At 0.01, quick's agents ended their 60k steps with all but uniform action
+#    distributions (1.384 nats, uniform being 1.386): eq. 4's rewards are small (0.003 a
+#    step on average early in training) and the policy gradient mostly noise, while the
+#    entropy term pulls the same way every update. Adopted by a rule on validation seeds
+#    (below, after the GAE validation); `paper` keeps 0.01.
 #
 # The deviations every measurement of this profile carries (each verdict of section 9 names
 # them):
@@ -395,7 +401,7 @@ if merged is not None:
                                       policy_hashes, config=config))  # fmt: skip
 
 # %% [markdown]
-# The entropy weight ζ stayed at the paper's 0.01. Session 18's pilots had it at 0.001
+# The entropy weight ζ first stayed at the paper's 0.01. Session 18's pilots had it at 0.001
 # reaching more goals greedily, on one seed. Validation runs
 # (`results/a3c_rough_terrain/validation/entropy`: three validation seeds per weight, judged
 # on validation terrains by a rule written before they ran) decided:

@@ -573,3 +573,24 @@ def test_a_trained_policys_test_episodes_carry_its_action_distribution():
     assert 0.0 < row["policy_entropy"] <= analysis.UNIFORM_ENTROPY + 1e-9
     assert 0.25 <= row["likeliest_p"] <= 1.0
     assert math.isnan(smoke_episodes(evaluate.HeuristicPolicy(), 1).iloc[0]["policy_entropy"])
+
+
+def test_the_committed_lower_entropy_decision_is_the_rules_applied_to_its_episodes():
+    folder = analysis.ENTROPY_LOW_VALIDATION
+    committed, episodes = _committed_validation(folder)
+    assert analysis.decide_entropy_low(episodes) == committed
+    quick = registry.resolve("a3c_rough_terrain", "quick")
+    assert quick.entropy_coef == committed["entropy_coef_for_quick"]  # quick follows it
+    text = analysis.entropy_low_sentence()
+    assert text.startswith("The entropy weight again, with the orientation read as sine")
+    assert f"so quick adopts zeta = {quick.entropy_coef:g}." in text
+
+
+def test_the_entropy_weight_is_a_deviation_only_where_it_is_not_the_papers():
+    paper = registry.resolve("a3c_rough_terrain", "paper")
+    assert not any("deviation 9" in d for d in analysis.deviations(paper, paper))
+    quick = registry.resolve("a3c_rough_terrain", "quick")
+    (line,) = [d for d in analysis.deviations(quick, paper) if "deviation 9" in d]
+    assert (
+        line == "the learner's entropy weight vs the paper's (deviation 9): entropy_coef 0 vs 0.01"
+    )

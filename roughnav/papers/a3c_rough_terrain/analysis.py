@@ -47,16 +47,20 @@ BUDGET_FIELDS = (
 )
 READING_FIELDS = ("bearing_encoding", "orientation_skip")
 """The config fields of how the network reads the orientation (deviation 6)."""
+LEARNER_FIELDS = ("entropy_coef",)
+"""The learner's config fields a profile may set apart from the paper's by a validation rule
+(deviation 9)."""
 
 
 def deviations(config: A3cRoughTerrainConfig, paper: A3cRoughTerrainConfig) -> list[str]:
     """The deviations every measurement of ``config``'s agents carries: the standing ones and
-    each budget or orientation-reading field that differs from the paper profile's, with
-    both values."""
+    each budget, orientation-reading or learner field that differs from the paper profile's,
+    with both values."""
     out = list(STANDING_DEVIATIONS)
     groups = (
         (BUDGET_FIELDS, "this profile's budget vs the paper profile's (deviation 5)"),
         (READING_FIELDS, "the network's reading of the orientation vs the paper's (deviation 6)"),
+        (LEARNER_FIELDS, "the learner's entropy weight vs the paper's (deviation 9)"),
     )
     for fields, title in groups:
         differ = [

@@ -109,7 +109,15 @@ class A3cRoughTerrainConfig(PaperConfig):
         at_least=1,
     )
     gamma: float = param(0.99, "discount Gamma (eq. 2)", "Sec. III-C", above=0, below=1)
-    entropy_coef: float = param(0.01, "entropy weight zeta (eq. 1)", "Sec. III-C", at_least=0)
+    entropy_coef: float = param(
+        0.01,
+        "entropy weight zeta (eq. 1)",
+        "Sec. III-C; quick 0 (stated as a deviation, adopted by a validation rule: results/"
+        "a3c_rough_terrain/validation/entropy_low; at 0.01 quick's agents ended all but "
+        "uniform, 1.384 of 1.386 nats)",
+        budget=True,
+        at_least=0,
+    )
     gae_lambda: float = param(
         1.0,
         "lambda of the policy step's advantage (generalised advantage estimation within a "
@@ -226,6 +234,7 @@ class A3cRoughTerrainConfig(PaperConfig):
             "train_conv": False,
             "bearing_encoding": "sincos",
             "orientation_skip": True,
+            "entropy_coef": 0.0,
             "physics_hz": 60.0,
             "eval_episodes": 20,
         },
