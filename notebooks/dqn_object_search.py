@@ -454,7 +454,9 @@ display(Markdown(sweeps.dueling_validation_sentence()))
 # %%
 claims = verdicts.claims(facts)
 runs = [("", measured, deviations)]
-evidence = {"": analysis.Evidence(analysis.claims_per_seed(run), config.to_dict(), gamma_seeds)}
+evidence = {
+    "": analysis.Evidence(analysis.claims_per_seed(run), config.to_dict(), gamma_seeds, by_hit)
+}
 saved = RESULTS_DIR / "dqn_object_search" / "paper"
 paper_run = None if profile == "paper" else evaluate.load_saved_run(saved)
 stale = [] if paper_run is None else sweeps.setup_mismatch(paper_run.parameters)

@@ -3,6 +3,7 @@ the Table 3 statistics, the typed run parameters, the greedy policy and the CLI;
 verdict protocol's inputs: test units, training spans, every claim's measurement on
 hand-made episodes with a known answer, the judged table, its causes and sentences."""
 
+import dataclasses
 import functools
 import json
 import math
@@ -571,6 +572,22 @@ def test_found_paragraphs_give_a_cause_where_not_reproduced(tmp_path):
     budget = "; with the paper's training budget: 1.000 [1.000, 1.000], not reproduced either"
     assert f"{budget}, so the shorter training is not the cause" in crash[0]
     assert "with the paper's" not in crash[1] and "See section 3" in crash[1]
+
+
+def test_the_collision_cause_names_what_the_collisions_hit(tmp_path):
+    _, rows, evidence = judged_tables(tmp_path)
+    hits = analysis.collisions_by_hit(pd.DataFrame({
+        "variant": ["dqn"] * 4, "seed": [0, 0, 1, 1],
+        "collision": [True, True, True, False], "hit": ["moving", "wall", "moving", ""],
+    }))  # fmt: skip
+    evidence[""] = dataclasses.replace(evidence[""], hits=hits)
+    paragraphs = analysis.found_paragraphs(rows, evidence)
+    crash = [p for r, p in zip(rows, paragraphs, strict=True) if r.claim.id == "collision_free_dqn"]
+    assert (
+        ", 67% of them with the two moving cylinders, 0% with the static obstacles and 33% "
+        "with the wall (section 3): the robot" in crash[0]
+    )
+    assert "moving cylinders" not in crash[1]  # the paper profile's run names no hits
 
 
 def test_per_seed_claims_table_and_the_sentences(tmp_path):

@@ -482,11 +482,14 @@ _TRAINING_SEE = "section 2 (the Figs. 12/13/15/16 analogue) and the per-seed tab
 @dataclass(frozen=True)
 class Evidence:
     """What the causes of one run's rows quote: its per-seed table (:func:`claims_per_seed`),
-    its config values and, where the sweep has been run, :func:`gamma_per_seed`."""
+    its config values, where the sweep has been run :func:`gamma_per_seed`, and where the
+    test episodes name what each collision hit, :func:`collisions_by_hit`."""
 
     per_seed: pd.DataFrame
     parameters: Mapping[str, Any]
     gamma: pd.DataFrame | None = None
+    hits: pd.DataFrame | None = None
+    """:func:`collisions_by_hit` of the run's test episodes, where they name what was hit."""
 
 
 def found_paragraphs(rows: Sequence[Row], evidence: Mapping[str, Evidence]) -> list[str]:
@@ -509,6 +512,23 @@ def found_paragraphs(rows: Sequence[Row], evidence: Mapping[str, Evidence]) -> l
     return out
 
 
+def _hit_clause(hits: pd.DataFrame | None, agent: str) -> str:
+    """``, X % of them with the moving obstacles, ...`` for ``agent``'s collisions, from a
+    :func:`collisions_by_hit` table ("" without one or without collisions)."""
+    if hits is None or agent not in set(hits["variant"]):
+        return ""
+    g = hits[hits["variant"] == agent]
+    count = {k: (g[k] * g["episodes"]).sum() for k in ("collisions", *HIT_KINDS)}
+    if not count["collisions"]:
+        return ""
+    share = {k: count[k] / count["collisions"] for k in HIT_KINDS}
+    return (
+        f", {share['moving']:.0%} of them with the two moving cylinders, "
+        f"{share['static']:.0%} with the static obstacles and {share['wall']:.0%} with the wall "
+        "(section 3)"
+    )
+
+
 def _cause(row: Row, ev: Evidence) -> str:
     """The most likely cause of ``row``'s verdict, in words assembled from ``ev``."""
     metric, p = row.claim.rule.metric, ev.parameters
@@ -527,10 +547,10 @@ def _cause(row: Row, ev: Evidence) -> str:
     if metric.startswith("collision_rate"):
         return (
             f"{name} ends {m.at[agent, 'collision_rate']:.0%} of its test episodes in a "
-            f"collision ({seeds(agent, 'collision_rate', '.0%')}): the robot always drives at "
-            f"{LINEAR_SPEED} m/s and can only turn, an episode ends at its first collision, and "
-            "the paper states no rate, so its 'without collision' may describe the runs it shows "
-            "(Fig. 10) rather than every test episode"
+            f"collision ({seeds(agent, 'collision_rate', '.0%')}){_hit_clause(ev.hits, agent)}: "
+            f"the robot always drives at {LINEAR_SPEED} m/s and can only turn, an episode ends "
+            "at its first collision, and the paper states no rate, so its 'without collision' "
+            "may describe the runs it shows (Fig. 10) rather than every test episode"
         )
     if metric.startswith("goals_per_100"):
         goals = m.at[agent, "goals_per_100"]
