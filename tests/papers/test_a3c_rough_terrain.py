@@ -291,6 +291,13 @@ def test_the_likely_cause_of_a_low_success_names_the_budget_sweeps_largest_point
         "; trained on 240,000 steps (the budget sweep) with another setup (bearing_encoding "
         "angle, orientation_skip false), not this notebook's, an agent reaches 40% there;"
     ) in other["success_100_90"]
+    two = pd.concat([test, test[test["policy"] == "a3c"].assign(seed=1, outcome="timeout")])
+    spread = analysis.likely_causes([row], summary, analysis.outcome_shares(two), two, quick,
+                                    paper)["success_100_90"]  # fmt: skip
+    assert (
+        "; the seeds land far apart (on 100 m², 90 %: 0.25, 0.00), seed 1's test episodes "
+        "ending most often in 'timeout' (100% of them)"
+    ) in spread
 
 
 def test_the_budget_difference_bootstraps_the_largest_point_against_the_smallest(tmp_path):

@@ -387,6 +387,7 @@ def likely_causes(
         f"{paper.total_steps:,} steps), with a {config.lstm_size}-unit LSTM on "
         f"{config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
+    budget += _seeds_clause(test)
     a3c = budget_sweep[budget_sweep["policy"] == VARIANT] if budget_sweep is not None else None
     top = (
         a3c.loc[pd.to_numeric(a3c["total_steps"]).idxmax()]
@@ -414,6 +415,24 @@ def likely_causes(
         else:
             causes[cid] = f"{budget}; the commonest end of our agent's test episodes is '{worst}'"
     return causes
+
+
+def _seeds_clause(test: pd.DataFrame) -> str:
+    """``; per seed ...``: the trained seeds' success on 100 m², 90 %, and how the worst
+    seed's test episodes end most often, where there are several seeds ("" otherwise)."""
+    agent = test[test["policy"] == VARIANT]
+    if agent["seed"].nunique() < 2:
+        return ""
+    cell = agent[agent["condition"] == "100_90"]
+    per_seed = cell.groupby("seed")["outcome"].apply(lambda o: float((o == "success").mean()))
+    worst = int(per_seed.idxmin())
+    ends = agent[agent["seed"] == worst]["outcome"].value_counts(normalize=True)
+    common = str(ends.index[0])
+    rates = ", ".join(f"{v:.2f}" for v in per_seed)
+    return (
+        f"; the seeds land far apart (on 100 m², 90 %: {rates}), seed {worst}'s test episodes "
+        f"ending most often in '{common}' ({ends.iloc[0]:.0%} of them)"
+    )
 
 
 SEEN = {
