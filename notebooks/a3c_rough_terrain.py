@@ -303,6 +303,20 @@ display(decided.round(3))
 print(analysis.decisiveness_sentence(decided))
 
 # %% [markdown]
+# The paper takes the likeliest action (Sec. III-B), and so do Table I and the verdicts. A
+# policy can be better than its argmax: where the likeliest action alternates between turning
+# left and right, the greedy robot spins in place until the time-out, while drawing from the
+# same distribution breaks the loop. The same agents on the 100 m², 90 % test terrains, their
+# actions drawn:
+
+# %%
+sampled = evaluate.sampled_episodes(config, specs)
+drawn = analysis.greedy_vs_sampled(test, sampled)
+save_table(drawn, out, "greedy_vs_sampled")
+display(drawn.round(3))
+print(analysis.sampled_sentence(drawn))
+
+# %% [markdown]
 # ## 7. Action time and training throughput
 #
 # The paper selects an action in 0.074 s. Ours is the mean wall time of the network's forward

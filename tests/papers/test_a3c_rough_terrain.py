@@ -601,3 +601,42 @@ def test_the_entropy_weight_is_a_deviation_only_where_it_is_not_the_papers():
     assert (
         line == "the learner's entropy weight vs the paper's (deviation 9): entropy_coef 0 vs 0.01"
     )
+
+
+def test_sampled_episodes_draw_from_the_policy_reproducibly_on_the_test_terrains(tmp_path):
+    specs = train.run_specs(SMOKE, tmp_path)
+    run_all(specs, processes=1, progress=False)
+    first = evaluate.sampled_episodes(SMOKE, specs, chunk=1)
+    again = evaluate.sampled_episodes(SMOKE, specs, chunk=1)
+    assert len(first) == SMOKE.eval_episodes and set(first["condition"]) == {"100_90"}
+    pd.testing.assert_frame_equal(first.drop(columns="action_time_s"),
+                                  again.drop(columns="action_time_s"))  # fmt: skip
+    greedy = smoke_episodes(evaluate.load_policy("a3c", specs[0].run_dir / train.POLICY_FILE), 2)
+    assert first["start_distance_m"].tolist() == greedy["start_distance_m"].tolist()
+
+
+def test_greedy_vs_sampled_tables_both_ways_of_acting_per_seed():
+    test = pd.DataFrame(
+        {
+            "policy": ["a3c"] * 4 + ["heuristic"],
+            "seed": [0, 0, 1, 1, 0],
+            "condition": "100_90",
+            "outcome": ["success", "timeout", "timeout", "timeout", "success"],
+        }
+    )
+    sampled = pd.DataFrame(
+        {
+            "policy": "a3c",
+            "seed": [0, 0, 1, 1],
+            "condition": "100_90",
+            "outcome": ["success", "success", "success", "timeout"],
+        }
+    )
+    table = analysis.greedy_vs_sampled(test, sampled)
+    assert table["seed 0"].tolist() == [0.5, 1.0] and table["seed 1"].tolist() == [0.0, 0.5]
+    assert table["success"].tolist() == [0.25, 0.75]
+    text = analysis.sampled_sentence(table)
+    assert text.startswith("On 100_90, taking the likeliest action the agents reach 0.250 [")
+    assert (
+        "drawing each action from the network's distribution, on the same terrains, 0.750" in text
+    )

@@ -294,6 +294,44 @@ def decisiveness_sentence(table: pd.DataFrame) -> str:
     )
 
 
+def greedy_vs_sampled(test: pd.DataFrame, sampled: pd.DataFrame) -> pd.DataFrame:
+    """Per trained seed and over the seeds (two-level bootstrap), the success on the cell of
+    ``sampled`` (:func:`evaluate.sampled_episodes`) taking the likeliest action (``test``'s
+    episodes there) and drawing it from the network's distribution."""
+    cond = str(sampled["condition"].iloc[0])
+    greedy = test[(test["policy"] == VARIANT) & (test["condition"] == cond)]
+    rows = []
+    for label, part in (("likeliest action (the paper's)", greedy), ("drawn", sampled)):
+        won = part.assign(success=(part["outcome"] == "success").astype(float))
+        per = won.groupby("seed")["success"].mean()
+        est = two_level_bootstrap(seed_groups(won, "success"))
+        rows.append(
+            {
+                "action": label,
+                "condition": cond,
+                **{f"seed {int(k)}": float(v) for k, v in per.items()},
+                "success": est.value,
+                "ci_low": est.low,
+                "ci_high": est.high,
+                "n": est.n,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def sampled_sentence(table: pd.DataFrame) -> str:
+    """What :func:`greedy_vs_sampled` shows."""
+    greedy, drawn = table.iloc[0], table.iloc[1]
+    return (
+        f"On {greedy['condition']}, taking the likeliest action the agents reach "
+        f"{greedy['success']:.3f} [{greedy['ci_low']:.3f}, {greedy['ci_high']:.3f}] of the test "
+        f"goals; drawing each action from the network's distribution, on the same terrains, "
+        f"{drawn['success']:.3f} [{drawn['ci_low']:.3f}, {drawn['ci_high']:.3f}] ({drawn['n']}; "
+        "two-level bootstrap). Table I and the verdicts keep the paper's choice, the likeliest "
+        "action."
+    )
+
+
 def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
     """Every claim's metric (the ``metric`` of its rule) from the test episodes."""
     out: dict[str, Estimate | str] = {}

@@ -369,3 +369,36 @@ def evaluate_cli(
         "seed": seed,
         "per_seed": per_seed,
     }
+
+
+SAMPLED_CELL = (100, 0.9)
+"""The Table I cell on which the trained agents also play by drawing their actions."""
+
+
+def _sampled_task(task: tuple[Any, ...]) -> pd.DataFrame:
+    torch.set_num_threads(1)
+    seed, path, first, n, depth, cells, hz, rule = task
+    policy = A3CPolicy.load(path)
+    policy.sample = True
+    policy.generator = torch.Generator().manual_seed(TEST_SEED + 1000 * seed + first)
+    size_m2, trav = SAMPLED_CELL
+    table = run_episodes(policy, size_m2, trav, n, depth_size=depth, elevation_cells=cells,
+                         physics_hz=hz, stuck_rule=rule, first=first)  # fmt: skip
+    return table.assign(policy=VARIANT, seed=seed, condition=condition_name(size_m2, trav))
+
+
+def sampled_episodes(
+    config: A3cRoughTerrainConfig, specs: list[RunSpec], chunk: int = 10
+) -> pd.DataFrame:
+    """The trained agents on the test episodes of :data:`SAMPLED_CELL` (the same terrains,
+    starts and goals as :func:`evaluate_episodes`'), each action drawn from the network's
+    distribution instead of taking its likeliest (the paper's choice, and the tables'):
+    what the policy learned, apart from its argmax. Each chunk's draws are seeded from the
+    training seed and the chunk's first episode."""
+    tasks = [
+        (s.seed, s.run_dir / POLICY_FILE, first, min(chunk, config.eval_episodes - first),
+         config.depth_size, config.elevation_cells, config.physics_hz, config.stuck_rule)
+        for s in specs
+        for first in range(0, config.eval_episodes, chunk)
+    ]  # fmt: skip
+    return pd.concat(parallel_map(_sampled_task, tasks, desc="sampling"), ignore_index=True)
