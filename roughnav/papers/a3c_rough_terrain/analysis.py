@@ -294,6 +294,44 @@ def decisiveness_sentence(table: pd.DataFrame) -> str:
     )
 
 
+def greedy_vs_sampled(test: pd.DataFrame, sampled: pd.DataFrame) -> pd.DataFrame:
+    """Per trained seed and over the seeds (two-level bootstrap), the success on the cell of
+    ``sampled`` (:func:`evaluate.sampled_episodes`) taking the likeliest action (``test``'s
+    episodes there) and drawing it from the network's distribution."""
+    cond = str(sampled["condition"].iloc[0])
+    greedy = test[(test["policy"] == VARIANT) & (test["condition"] == cond)]
+    rows = []
+    for label, part in (("likeliest action (the paper's)", greedy), ("drawn", sampled)):
+        won = part.assign(success=(part["outcome"] == "success").astype(float))
+        per = won.groupby("seed")["success"].mean()
+        est = two_level_bootstrap(seed_groups(won, "success"))
+        rows.append(
+            {
+                "action": label,
+                "condition": cond,
+                **{f"seed {int(k)}": float(v) for k, v in per.items()},
+                "success": est.value,
+                "ci_low": est.low,
+                "ci_high": est.high,
+                "n": est.n,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def sampled_sentence(table: pd.DataFrame) -> str:
+    """What :func:`greedy_vs_sampled` shows."""
+    greedy, drawn = table.iloc[0], table.iloc[1]
+    return (
+        f"On {greedy['condition']}, taking the likeliest action the agents reach "
+        f"{greedy['success']:.3f} [{greedy['ci_low']:.3f}, {greedy['ci_high']:.3f}] of the test "
+        f"goals; drawing each action from the network's distribution, on the same terrains, "
+        f"{drawn['success']:.3f} [{drawn['ci_low']:.3f}, {drawn['ci_high']:.3f}] ({drawn['n']}; "
+        "two-level bootstrap). Table I and the verdicts keep the paper's choice, the likeliest "
+        "action."
+    )
+
+
 def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
     """Every claim's metric (the ``metric`` of its rule) from the test episodes."""
     out: dict[str, Estimate | str] = {}
@@ -387,6 +425,7 @@ def likely_causes(
         f"{paper.total_steps:,} steps), with a {config.lstm_size}-unit LSTM on "
         f"{config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
+    budget += _seeds_clause(test)
     a3c = budget_sweep[budget_sweep["policy"] == VARIANT] if budget_sweep is not None else None
     top = (
         a3c.loc[pd.to_numeric(a3c["total_steps"]).idxmax()]
@@ -414,6 +453,24 @@ def likely_causes(
         else:
             causes[cid] = f"{budget}; the commonest end of our agent's test episodes is '{worst}'"
     return causes
+
+
+def _seeds_clause(test: pd.DataFrame) -> str:
+    """``; per seed ...``: the trained seeds' success on 100 m², 90 %, and how the worst
+    seed's test episodes end most often, where there are several seeds ("" otherwise)."""
+    agent = test[test["policy"] == VARIANT]
+    if agent["seed"].nunique() < 2:
+        return ""
+    cell = agent[agent["condition"] == "100_90"]
+    per_seed = cell.groupby("seed")["outcome"].apply(lambda o: float((o == "success").mean()))
+    worst = int(per_seed.idxmin())
+    ends = agent[agent["seed"] == worst]["outcome"].value_counts(normalize=True)
+    common = str(ends.index[0])
+    rates = ", ".join(f"{v:.2f}" for v in per_seed)
+    return (
+        f"; the seeds land far apart (on 100 m², 90 %: {rates}), seed {worst}'s test episodes "
+        f"ending most often in '{common}' ({ends.iloc[0]:.0%} of them)"
+    )
 
 
 SEEN = {
