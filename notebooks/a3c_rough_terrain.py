@@ -53,7 +53,14 @@ from IPython.display import Markdown, display
 
 from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.experiment import AGENTS_DIR, load_episodes, run_all
-from roughnav.papers.a3c_rough_terrain import analysis, evaluate, figures, train
+from roughnav.papers.a3c_rough_terrain import (
+    analysis,
+    behaviour,
+    evaluate,
+    figures,
+    train,
+    validation,
+)
 from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, POLICIES, condition_name
 from roughnav.paths import sweep_folder
 from roughnav.plotting import save_figure, use_style
@@ -284,10 +291,10 @@ display(shares)
 # as away: the last column, the share of steps driven in reverse, tells the two apart.
 
 # %%
-turns = analysis.turn_table(test)
+turns = behaviour.turn_table(test)
 save_table(turns, out, "turns")
 display(turns.round({"share toward": 3, "share of steps in reverse": 3}))
-print(analysis.turn_sentence(turns))
+print(behaviour.turn_sentence(turns))
 
 # %% [markdown]
 # How decided the trained network is: its action distribution's entropy and the probability
@@ -297,10 +304,10 @@ print(analysis.turn_sentence(turns))
 # entropy weight there: 1.384 nats of 1.386).
 
 # %%
-decided = analysis.decisiveness_table(test)
+decided = behaviour.decisiveness_table(test)
 save_table(decided, out, "decisiveness")
 display(decided.round(3))
-print(analysis.decisiveness_sentence(decided))
+print(behaviour.decisiveness_sentence(decided))
 
 # %% [markdown]
 # The paper takes the likeliest action (Sec. III-B), and so do Table I and the verdicts. A
@@ -311,10 +318,10 @@ print(analysis.decisiveness_sentence(decided))
 
 # %%
 sampled = evaluate.sampled_episodes(config, specs)
-drawn = analysis.greedy_vs_sampled(test, sampled)
+drawn = behaviour.greedy_vs_sampled(test, sampled)
 save_table(drawn, out, "greedy_vs_sampled")
 display(drawn.round(3))
-print(analysis.sampled_sentence(drawn))
+print(behaviour.sampled_sentence(drawn))
 
 # %% [markdown]
 # ## 7. Action time and training throughput
@@ -447,7 +454,7 @@ print(analysis.gae_validation_sentence())
 # noise at eq. 4's small rewards):
 
 # %%
-print(analysis.entropy_low_sentence())
+print(validation.entropy_low_sentence())
 
 # %% [markdown]
 # ### More training: the budget sweep

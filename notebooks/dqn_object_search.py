@@ -50,7 +50,15 @@ from roughnav import exercises, registry, sweep_merge, verdicts
 from roughnav.envs import object_search as search
 from roughnav.evaluation import interval_estimate
 from roughnav.experiment import AGENTS_DIR, MODEL_FILE, load_episodes, run_all
-from roughnav.papers.dqn_object_search import analysis, evaluate, figures, oracle, sweeps, train
+from roughnav.papers.dqn_object_search import (
+    analysis,
+    collisions,
+    evaluate,
+    figures,
+    oracle,
+    sweeps,
+    train,
+)
 from roughnav.papers.dqn_object_search.config import AGENTS, reading_of
 from roughnav.paths import RESULTS_DIR, sweep_folder
 from roughnav.plotting import save_figure, use_style
@@ -294,10 +302,10 @@ Markdown(analysis.table3_sentence(measured))
 # names the nearest of them at the colliding step (`info["hit"]`).
 
 # %%
-by_hit = analysis.collisions_by_hit(test_episodes)
+by_hit = collisions.collisions_by_hit(test_episodes)
 save_table(by_hit, out, "collisions_by_hit")
 display(by_hit.round(3))
-Markdown(analysis.hit_sentence(by_hit))
+Markdown(collisions.hit_sentence(by_hit))
 
 # %% [markdown]
 # Aggregated over seeds, beside the paper's numbers (which come from one agent of each kind

@@ -22,7 +22,7 @@ from gymnasium.utils import EzPickle
 from roughnav.envs.actions import DiscreteTable
 from roughnav.envs.base import GoalTask, PhysicsSpec
 from roughnav.envs.flat import FlatNavEnv
-from roughnav.sim.arenas import Layout, MovingObstacle, Obstacle
+from roughnav.sim.arenas import Arena, Layout, MovingObstacle, Obstacle
 from roughnav.sim.robots import DiffDrive, RobotState
 from roughnav.sim.sensors import Detection, GeometricDetector, Lidar2D, ObjectDetector, wrap_angle
 
@@ -167,6 +167,18 @@ def search_layout() -> Layout:
         ),
     )
     return Layout(ARENA_SIZE, ARENA_SIZE, obstacles=static, moving=moving)
+
+
+def nearest_kind(arena: Arena, x: float, y: float) -> str:
+    """What is nearest to the point (x, y) in ``arena``: ``wall`` (the arena edge), ``static``
+    or ``moving`` (a moving obstacle where it is now); the wall, then the static, on a tie."""
+    layout = arena.layout
+    hx, hy = 0.5 * layout.size_x, 0.5 * layout.size_y
+    edge = min(x + hx, hx - x, y + hy, hy - y)
+    fixed = float(layout.distance(float(x), float(y)))
+    if float(arena.distance(float(x), float(y))) < fixed:
+        return "moving"
+    return "static" if fixed < edge else "wall"
 
 
 def heading_reward(action: int, heading_error: float) -> float:
@@ -562,7 +574,7 @@ class ObjectSearchEnv(FlatNavEnv):
         )
         info = {"is_success": reached, "collision": collided, **self._info(state, event)}
         info["attempt_steps"] = self._attempt_steps
-        info["hit"] = self.arena.nearest_kind(state.x, state.y) if collided else ""
+        info["hit"] = nearest_kind(self.arena, state.x, state.y) if collided else ""
         return terms, collided, info
 
     def place(

@@ -269,14 +269,6 @@ class Layout:
         d = np.minimum(edge, _footprint_distance(flat_x, flat_y, *self._arrays))
         return float(d[0]) if px.ndim == 0 and py.ndim == 0 else d.reshape(np.shape(px))
 
-    def nearest_kind(self, x: float, y: float) -> str:
-        """What is nearest to the point (x, y): ``wall`` (the arena edge) or ``static`` (an
-        obstacle); ``wall`` on a tie."""
-        hx, hy = 0.5 * self.size_x, 0.5 * self.size_y
-        edge = min(x + hx, hx - x, y + hy, hy - y)
-        obstacle = _point_footprint_distance(float(x), float(y), *self._arrays)
-        return "static" if obstacle < edge else "wall"
-
     def is_free(
         self, x: float | np.ndarray, y: float | np.ndarray, radius: float = 0.0
     ) -> bool | np.ndarray:
@@ -644,16 +636,6 @@ class Arena:
         if isinstance(d, float):
             return min(d, float(dm[0]))
         return np.minimum(d, dm.reshape(np.shape(d)))
-
-    def nearest_kind(self, x: float, y: float) -> str:
-        """What is nearest to the point (x, y): ``wall``, ``static`` or ``moving`` (a moving
-        obstacle where it is now); the layout's answer on a tie."""
-        kind = self.layout.nearest_kind(x, y)
-        if not self._moving:
-            return kind
-        current = [m.spec.obstacle.at(*m.xy) for m in self._moving]
-        moving = _point_footprint_distance(float(x), float(y), *_footprint_arrays(current))
-        return "moving" if moving < self.layout.distance(float(x), float(y)) else kind
 
     def is_free(
         self, x: float | np.ndarray, y: float | np.ndarray, radius: float = 0.0

@@ -20,7 +20,7 @@ from roughnav import registry
 from roughnav.agents.a3c import A3CPolicy
 from roughnav.evaluation import two_level_bootstrap
 from roughnav.experiment import AGENTS_DIR, Progress, run_all
-from roughnav.papers.a3c_rough_terrain import analysis, evaluate, train
+from roughnav.papers.a3c_rough_terrain import analysis, behaviour, evaluate, train, validation
 from roughnav.papers.a3c_rough_terrain.config import CONTROL_PERIOD, STUCK_SECONDS
 from roughnav.papers.a3c_rough_terrain.network import TerrainA3CNet
 
@@ -500,10 +500,10 @@ def test_the_turn_table_pools_each_policys_episodes_and_splits_the_agent_by_seed
         "reverse_steps": [5, 5, 30, 0],
         "steps": [10, 10, 40, 20],
     })  # fmt: skip
-    turns = analysis.turn_table(test)
+    turns = behaviour.turn_table(test)
     assert turns["share toward"].tolist() == [0.5, 0.25, 1.0]
     assert turns["share of steps in reverse"].tolist() == [0.5, 0.75, 0.0]
-    text = analysis.turn_sentence(turns)
+    text = behaviour.turn_sentence(turns)
     assert "A3C (ours) 0.38 (per seed 0.50, 0.25); straight to goal 1.00." in text
     assert text.endswith(
         "the share of steps in reverse tells apart: A3C (ours) 0.62 (per seed 0.50, 0.75); "
@@ -536,20 +536,20 @@ def _entropy_episodes(successes: dict[float, tuple[int, int, int]]) -> pd.DataFr
 
 def test_the_lower_entropy_rules_adopt_the_better_passing_weight_or_keep_the_papers():
     # 0.001 gains 0.2 on all three seeds, 0 gains 0.4 on two: both pass, 0 is higher
-    both = analysis.decide_entropy_low(_entropy_episodes(
+    both = validation.decide_entropy_low(_entropy_episodes(
         {0.01: (2, 2, 2), 0.001: (4, 4, 4), 0.0: (8, 8, 2)}))  # fmt: skip
     assert both["candidates"]["0.001"]["adopt"] and both["candidates"]["0.0"]["adopt"]
     assert both["candidates"]["0.0"]["gain"] == pytest.approx(0.4)
     assert both["adopt"] and both["entropy_coef_for_quick"] == 0.0
     # a tie of the means goes to the larger weight
-    tie = analysis.decide_entropy_low(_entropy_episodes(
+    tie = validation.decide_entropy_low(_entropy_episodes(
         {0.01: (2, 2, 2), 0.001: (4, 4, 4), 0.0: (6, 4, 2)}))  # fmt: skip
     assert tie["entropy_coef_for_quick"] == 0.001
     # 0 gains 0.1 on one seed only and 0.001 under 0.1: neither passes
-    none = analysis.decide_entropy_low(_entropy_episodes(
+    none = validation.decide_entropy_low(_entropy_episodes(
         {0.01: (2, 2, 2), 0.001: (3, 2, 3), 0.0: (5, 2, 2)}))  # fmt: skip
     assert not none["adopt"] and none["entropy_coef_for_quick"] == 0.01
-    assert analysis.entropy_low_sentence(Path("/nonexistent")) == ""
+    assert validation.entropy_low_sentence(Path("/nonexistent")) == ""
 
 
 def test_decisiveness_weights_each_episode_by_its_steps_and_skips_the_baselines():
@@ -561,12 +561,12 @@ def test_decisiveness_weights_each_episode_by_its_steps_and_skips_the_baselines(
         "likeliest_p": [0.5, 0.3, 0.4, float("nan")],
         "outcome": ["success", "timeout", "success", "success"],
     })  # fmt: skip
-    table = analysis.decisiveness_table(test)
+    table = behaviour.decisiveness_table(test)
     assert table["seed"].tolist() == [0, 1]
     assert table["entropy (nats)"].tolist() == pytest.approx([1.3, 1.2])  # (10 + 42) / 40
     assert table["likeliest action p"].tolist() == pytest.approx([0.35, 0.4])
     assert table["greedy success"].tolist() == [0.5, 1.0]
-    assert analysis.decisiveness_sentence(table).endswith(
+    assert behaviour.decisiveness_sentence(table).endswith(
         "seed 0 1.300 nats and 0.35, seed 1 1.200 nats and 0.40. A uniform choice among the "
         "four primitives is 1.386 nats and 0.25."
     )
@@ -577,18 +577,18 @@ def test_a_trained_policys_test_episodes_carry_its_action_distribution():
     torch.manual_seed(0)
     policy = A3CPolicy(TerrainA3CNet(**kwargs), train.NETWORK, kwargs)
     row = smoke_episodes(policy, 1).iloc[0]
-    assert 0.0 < row["policy_entropy"] <= analysis.UNIFORM_ENTROPY + 1e-9
+    assert 0.0 < row["policy_entropy"] <= behaviour.UNIFORM_ENTROPY + 1e-9
     assert 0.25 <= row["likeliest_p"] <= 1.0
     assert math.isnan(smoke_episodes(evaluate.HeuristicPolicy(), 1).iloc[0]["policy_entropy"])
 
 
 def test_the_committed_lower_entropy_decision_is_the_rules_applied_to_its_episodes():
-    folder = analysis.ENTROPY_LOW_VALIDATION
+    folder = validation.ENTROPY_LOW_VALIDATION
     committed, episodes = _committed_validation(folder)
-    assert analysis.decide_entropy_low(episodes) == committed
+    assert validation.decide_entropy_low(episodes) == committed
     quick = registry.resolve("a3c_rough_terrain", "quick")
     assert quick.entropy_coef == committed["entropy_coef_for_quick"]  # quick follows it
-    text = analysis.entropy_low_sentence()
+    text = validation.entropy_low_sentence()
     assert text.startswith("The entropy weight again, with the orientation read as sine")
     assert f"so quick adopts zeta = {quick.entropy_coef:g}." in text
 
@@ -632,10 +632,10 @@ def test_greedy_vs_sampled_tables_both_ways_of_acting_per_seed():
             "outcome": ["success", "success", "success", "timeout"],
         }
     )
-    table = analysis.greedy_vs_sampled(test, sampled)
+    table = behaviour.greedy_vs_sampled(test, sampled)
     assert table["seed 0"].tolist() == [0.5, 1.0] and table["seed 1"].tolist() == [0.0, 0.5]
     assert table["success"].tolist() == [0.25, 0.75]
-    text = analysis.sampled_sentence(table)
+    text = behaviour.sampled_sentence(table)
     assert text.startswith("On 100_90, taking the likeliest action the agents reach 0.250 [")
     assert (
         "drawing each action from the network's distribution, on the same terrains, 0.750" in text

@@ -32,7 +32,7 @@ from roughnav.experiment import (
     execute,
     load_params,
 )
-from roughnav.papers.dqn_object_search import analysis, evaluate, figures, train
+from roughnav.papers.dqn_object_search import analysis, collisions, evaluate, figures, train
 from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, DqnParams
 from roughnav.sim.arenas import Layout, Obstacle
 from roughnav.sim.sensors import ColourDetector, GeometricDetector
@@ -576,7 +576,7 @@ def test_found_paragraphs_give_a_cause_where_not_reproduced(tmp_path):
 
 def test_the_collision_cause_names_what_the_collisions_hit(tmp_path):
     _, rows, evidence = judged_tables(tmp_path)
-    hits = analysis.collisions_by_hit(pd.DataFrame({
+    hits = collisions.collisions_by_hit(pd.DataFrame({
         "variant": ["dqn"] * 4, "seed": [0, 0, 1, 1],
         "collision": [True, True, True, False], "hit": ["moving", "wall", "moving", ""],
     }))  # fmt: skip

@@ -12,8 +12,9 @@ import roughnav  # noqa: F401
 from roughnav.config import ParameterError
 from roughnav.envs import object_search as search
 from roughnav.envs.object_search import SearchReading, SearchReward
-from roughnav.papers.dqn_object_search import analysis, oracle, train
+from roughnav.papers.dqn_object_search import collisions as hits
 from roughnav.papers.dqn_object_search import config as dqn_config
+from roughnav.papers.dqn_object_search import oracle, train
 from roughnav.papers.dqn_object_search.config import DqnObjectSearchConfig, DqnParams
 
 
@@ -119,14 +120,14 @@ def test_collisions_by_hit_on_hand_made_episodes():
         "collision": [True, False, True, True, False, False],
         "hit": ["moving", "", "static", "moving", "", ""],
     })  # fmt: skip
-    table = analysis.collisions_by_hit(episodes).set_index(["variant", "seed"])
+    table = hits.collisions_by_hit(episodes).set_index(["variant", "seed"])
     assert table.loc[("ddqn", 0), ["collisions", "moving", "static", "wall"]].tolist() == [
         0.5, 0.5, 0.0, 0.0]  # fmt: skip
     assert table.loc[("ddqn", 1), "collisions"] == 1.0
     assert table.loc[("ddqn", 1), "share moving"] == 0.5
     assert table.loc[("dqn", 0), "collisions"] == 0.0
     assert math.isnan(table.loc[("dqn", 0), "share moving"])
-    assert analysis.hit_sentence(table.reset_index()) == (
+    assert hits.hit_sentence(table.reset_index()) == (
         "DQN collided in none of its 2 test episodes; DDQN collided in 3 of its 4 test "
         "episodes (2 moving, 1 static, 0 wall; 67% with a moving obstacle)."
     )

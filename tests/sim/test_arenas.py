@@ -138,19 +138,19 @@ def test_moving_obstacle_moves_at_its_speed_and_ping_pongs(world: World) -> None
 
 
 def test_nearest_kind_names_the_wall_a_static_or_a_moving_obstacle(world: World) -> None:
+    from roughnav.envs.object_search import nearest_kind
+
     mover = MovingObstacle(Obstacle.cylinder(0.0, 0.0, 0.2), ((-1.0, 1.0), (1.0, 1.0)), 0.5)
     layout = Layout(6.0, 6.0, (Obstacle.box(1.5, -1.5, (1.0, 1.0, 0.5)),), moving=(mover,))
-    assert layout.nearest_kind(2.9, 0.0) == "wall"  # 0.1 m from the edge
-    assert layout.nearest_kind(1.5, -0.8) == "static"  # 0.2 m above the box, 1.5 m from an edge
-    assert layout.nearest_kind(-1.0, 1.1) == "wall"  # the layout has no moving obstacles
     arena = Arena(world, layout)
-    assert arena.nearest_kind(-1.0, 1.3) == "moving"  # 0.1 m from the cylinder at (-1, 1)
-    assert arena.nearest_kind(1.5, -0.8) == "static"
-    assert arena.nearest_kind(-2.95, -2.0) == "wall"
+    assert nearest_kind(arena, 2.9, 0.0) == "wall"  # 0.1 m from the edge
+    assert nearest_kind(arena, 1.5, -0.8) == "static"  # 0.2 m above the box, 1.5 m from an edge
+    assert nearest_kind(arena, -1.0, 1.3) == "moving"  # 0.1 m from the cylinder at (-1, 1)
+    assert nearest_kind(arena, -2.95, -2.0) == "wall"
     for _ in range(20):  # 2 s at 0.5 m/s: the cylinder now stands at (0, 1)
         world.step()
-    assert arena.nearest_kind(-2.0, 1.3) == "wall"  # 1.0 m from the edge, 1.82 m from it
-    assert arena.nearest_kind(0.0, 1.3) == "moving"
+    assert nearest_kind(arena, -2.0, 1.3) == "wall"  # 1.0 m from the edge, 1.82 m from it
+    assert nearest_kind(arena, 0.0, 1.3) == "moving"
 
 
 def test_loop_path_goes_round_and_closes() -> None:

@@ -14,13 +14,14 @@ import numpy as np
 import pandas as pd
 
 from roughnav.evaluation import Estimate, seed_groups, two_level_bootstrap, two_level_difference
+from roughnav.papers.a3c_rough_terrain.behaviour import policy_name, seeds_clause
 from roughnav.papers.a3c_rough_terrain.config import (
     TEST_SIZES_M2,
     TEST_TRAVERSABILITIES,
     A3cRoughTerrainConfig,
     condition_name,
 )
-from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES, TURN_TOLERANCE
+from roughnav.papers.a3c_rough_terrain.evaluate import OUTCOMES
 from roughnav.papers.a3c_rough_terrain.train import POLICY_FILE, VARIANT
 from roughnav.paths import MANIFEST, RESULTS_DIR
 from roughnav.results import defaults_of, points_apart
@@ -180,12 +181,8 @@ def table1(test: pd.DataFrame, reported: Mapping[str, Any]) -> pd.DataFrame:
                 cells[f"{round(t * 100)} %"] = f"{est.value:.3f} [{est.low:.3f}, {est.high:.3f}]"
                 n = est.n
             if cells:
-                rows.append({"policy": _policy_name(policy), "size_m2": size, **cells, "n": n})
+                rows.append({"policy": policy_name(policy), "size_m2": size, **cells, "n": n})
     return pd.DataFrame(rows)
-
-
-def _policy_name(policy: str) -> str:
-    return {VARIANT: "A3C (ours)", "heuristic": "straight to goal", "random": "random"}[policy]
 
 
 def outcome_shares(test: pd.DataFrame) -> pd.DataFrame:
@@ -196,7 +193,7 @@ def outcome_shares(test: pd.DataFrame) -> pd.DataFrame:
         counts = part["outcome"].value_counts()
         rows.append(
             {
-                "policy": _policy_name(policy),
+                "policy": policy_name(policy),
                 "condition": condition,
                 **{o: counts.get(o, 0) / len(part) for o in OUTCOMES},
                 "episodes": len(part),
@@ -204,132 +201,6 @@ def outcome_shares(test: pd.DataFrame) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows)
-
-
-def turn_table(test: pd.DataFrame) -> pd.DataFrame:
-    """Per policy (and seed, for the agent): the turns in place chosen with the goal off the
-    heading, toward it and away from it, the share toward it, and the share of steps driven
-    backward, over every test episode (columns ``turns_toward``, ``turns_away``,
-    ``reverse_steps`` and ``steps`` of the test table)."""
-    rows = []
-    for (policy, seed), part in test.groupby(["policy", "seed"], sort=False):
-        toward, away = int(part["turns_toward"].sum()), int(part["turns_away"].sum())
-        rows.append(
-            {
-                "policy": _policy_name(policy),
-                "seed": seed,
-                "turns toward the goal": toward,
-                "turns away": away,
-                "share toward": toward / (toward + away) if toward + away else float("nan"),
-                "share of steps in reverse": float(part["reverse_steps"].sum())
-                / max(int(part["steps"].sum()), 1),
-            }
-        )
-    return pd.DataFrame(rows)
-
-
-def turn_sentence(turns: pd.DataFrame) -> str:
-    """What :func:`turn_table` shows: each policy's share of turns toward the goal."""
-    parts, reversing = [], []
-    for policy, part in turns.groupby("policy", sort=False):
-        toward = part["turns toward the goal"].sum()
-        total = toward + part["turns away"].sum()
-        share = f"{toward / total:.2f}" if total else "no turns"
-        seeds = reverse = ""
-        if len(part) > 1:
-            seeds = " (per seed " + ", ".join(f"{v:.2f}" for v in part["share toward"]) + ")"
-            reverse = " (per seed " + ", ".join(
-                f"{v:.2f}" for v in part["share of steps in reverse"]
-            ) + ")"  # fmt: skip
-        parts.append(f"{policy} {share}{seeds}")
-        steps = part["share of steps in reverse"]
-        reversing.append(f"{policy} {steps.mean():.2f}{reverse}")
-    return (
-        f"Of the turns in place chosen with the goal more than {TURN_TOLERANCE:g} rad off the "
-        "heading, the share toward the goal: " + "; ".join(parts) + ". 1.00 is every such "
-        "turn toward the goal (the heuristic's, by construction); about 0.5 is either way "
-        "as often (random, or spinning in place); well below 0.5 is turning away from it, "
-        "or steering the rear at a goal behind while driving backward to it, which is what "
-        "the share of steps in reverse tells apart: " + "; ".join(reversing) + "."
-    )
-
-
-UNIFORM_ENTROPY = float(np.log(4))
-"""The entropy (nats) of a uniform choice among the four primitives: 1.386."""
-
-
-def decisiveness_table(test: pd.DataFrame) -> pd.DataFrame:
-    """Per trained seed, over its test steps (every cell): the mean entropy of the network's
-    action distribution and the mean probability of its likeliest action, beside its greedy
-    success. A policy near :data:`UNIFORM_ENTROPY` and 0.25 has learned almost nothing: its
-    greedy action is the argmax of nearly equal logits."""
-    agent = test[test["policy"] == VARIANT]
-    rows = []
-    for seed, g in agent.groupby("seed", sort=True):
-        w = g["steps"]
-        rows.append(
-            {
-                "seed": int(seed),
-                "entropy (nats)": float((g["policy_entropy"] * w).sum() / w.sum()),
-                "likeliest action p": float((g["likeliest_p"] * w).sum() / w.sum()),
-                "greedy success": float((g["outcome"] == "success").mean()),
-                "episodes": len(g),
-            }
-        )
-    return pd.DataFrame(rows)
-
-
-def decisiveness_sentence(table: pd.DataFrame) -> str:
-    """What :func:`decisiveness_table` shows, against a uniform choice."""
-    if table.empty:
-        return "No trained agent's test episodes."
-    per = ", ".join(
-        f"seed {int(r['seed'])} {r['entropy (nats)']:.3f} nats and {r['likeliest action p']:.2f}"
-        for _, r in table.iterrows()
-    )
-    return (
-        f"The trained policies' action distributions over their test steps (entropy; mean "
-        f"probability of the likeliest action): {per}. A uniform choice among the four "
-        f"primitives is {UNIFORM_ENTROPY:.3f} nats and 0.25."
-    )
-
-
-def greedy_vs_sampled(test: pd.DataFrame, sampled: pd.DataFrame) -> pd.DataFrame:
-    """Per trained seed and over the seeds (two-level bootstrap), the success on the cell of
-    ``sampled`` (:func:`evaluate.sampled_episodes`) taking the likeliest action (``test``'s
-    episodes there) and drawing it from the network's distribution."""
-    cond = str(sampled["condition"].iloc[0])
-    greedy = test[(test["policy"] == VARIANT) & (test["condition"] == cond)]
-    rows = []
-    for label, part in (("likeliest action (the paper's)", greedy), ("drawn", sampled)):
-        won = part.assign(success=(part["outcome"] == "success").astype(float))
-        per = won.groupby("seed")["success"].mean()
-        est = two_level_bootstrap(seed_groups(won, "success"))
-        rows.append(
-            {
-                "action": label,
-                "condition": cond,
-                **{f"seed {int(k)}": float(v) for k, v in per.items()},
-                "success": est.value,
-                "ci_low": est.low,
-                "ci_high": est.high,
-                "n": est.n,
-            }
-        )
-    return pd.DataFrame(rows)
-
-
-def sampled_sentence(table: pd.DataFrame) -> str:
-    """What :func:`greedy_vs_sampled` shows."""
-    greedy, drawn = table.iloc[0], table.iloc[1]
-    return (
-        f"On {greedy['condition']}, taking the likeliest action the agents reach "
-        f"{greedy['success']:.3f} [{greedy['ci_low']:.3f}, {greedy['ci_high']:.3f}] of the test "
-        f"goals; drawing each action from the network's distribution, on the same terrains, "
-        f"{drawn['success']:.3f} [{drawn['ci_low']:.3f}, {drawn['ci_high']:.3f}] ({drawn['n']}; "
-        "two-level bootstrap). Table I and the verdicts keep the paper's choice, the likeliest "
-        "action."
-    )
 
 
 def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
@@ -343,9 +214,12 @@ def claim_estimates(test: pd.DataFrame) -> dict[str, Estimate | str]:
     a90, a80 = groups(test, VARIANT, "100_90"), groups(test, VARIANT, "100_80")
     out["trend_100_90_minus_80"] = two_level_difference(a90, a80)
     if a90 and np.mean([g.mean() for g in a90]) > 0:
-        out["size_400_over_100_90"] = two_level_difference(
-            groups(test, VARIANT, "400_90"), a90, relative=True
-        )
+        # a resample whose seeds all miss on 100 m² makes the ratio infinite: its CI's upper
+        # end is then undefined (n/a), and numpy's percentile need not warn about it
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out["size_400_over_100_90"] = two_level_difference(
+                groups(test, VARIANT, "400_90"), a90, relative=True
+            )
     else:
         out["size_400_over_100_90"] = "the agent reaches no goal on 100 m², 90 %: no ratio"
     out["gain_over_heuristic_100_90"] = two_level_difference(
@@ -409,7 +283,7 @@ def likely_causes(
         return float((part["outcome"] == "success").mean()) if len(part) else float("nan")
 
     bar, agent = rate("heuristic"), rate(VARIANT)
-    ours = shares[shares["policy"] == _policy_name(VARIANT)]
+    ours = shares[shares["policy"] == policy_name(VARIANT)]
     worst = ours.set_index("condition")[list(OUTCOMES[1:])].mean().idxmax() if len(ours) else ""
     progress = (
         "the agent learned less than the straight-to-goal heuristic knows"
@@ -425,7 +299,7 @@ def likely_causes(
         f"{paper.total_steps:,} steps), with a {config.lstm_size}-unit LSTM on "
         f"{config.depth_size} px depth and {config.elevation_cells}-cell maps"
     )
-    budget += _seeds_clause(test)
+    budget += seeds_clause(test)
     a3c = budget_sweep[budget_sweep["policy"] == VARIANT] if budget_sweep is not None else None
     top = (
         a3c.loc[pd.to_numeric(a3c["total_steps"]).idxmax()]
@@ -453,24 +327,6 @@ def likely_causes(
         else:
             causes[cid] = f"{budget}; the commonest end of our agent's test episodes is '{worst}'"
     return causes
-
-
-def _seeds_clause(test: pd.DataFrame) -> str:
-    """``; per seed ...``: the trained seeds' success on 100 m², 90 %, and how the worst
-    seed's test episodes end most often, where there are several seeds ("" otherwise)."""
-    agent = test[test["policy"] == VARIANT]
-    if agent["seed"].nunique() < 2:
-        return ""
-    cell = agent[agent["condition"] == "100_90"]
-    per_seed = cell.groupby("seed")["outcome"].apply(lambda o: float((o == "success").mean()))
-    worst = int(per_seed.idxmin())
-    ends = agent[agent["seed"] == worst]["outcome"].value_counts(normalize=True)
-    common = str(ends.index[0])
-    rates = ", ".join(f"{v:.2f}" for v in per_seed)
-    return (
-        f"; the seeds land far apart (on 100 m², 90 %: {rates}), seed {worst}'s test episodes "
-        f"ending most often in '{common}' ({ends.iloc[0]:.0%} of them)"
-    )
 
 
 SEEN = {
@@ -688,79 +544,6 @@ against eq. 2's advantage (lambda 1.0, the orientation validation's agents)."""
 GAE_RULE = {"candidate": 0.95, "current": 1.0, "gain_at_least": 0.10, "seeds_higher": 2}
 """The rule for quick's policy step to use lambda = 0.95 in place of 1.0, written in its
 ``validate.py`` before its runs: the same test as :data:`ENTROPY_RULE`."""
-
-
-ENTROPY_LOW_VALIDATION = RESULTS_DIR / "a3c_rough_terrain" / "validation" / "entropy_low"
-"""The validation runs that judged lower entropy weights for quick once the network read the
-orientation as sine and cosine (session 22's pilots found quick's policies all but uniform
-after training: entropy 1.385 nats of log 4 = 1.386)."""
-
-ENTROPY_LOW_RULES = (
-    {"candidate": 0.001, "current": 0.01, "gain_at_least": 0.10, "seeds_higher": 2},
-    {"candidate": 0.0, "current": 0.01, "gain_at_least": 0.10, "seeds_higher": 2},
-)
-"""The rules for giving quick a lower entropy weight than the paper's 0.01, written in
-``validate.py`` before its runs: each candidate is judged against 0.01 by the test of
-:data:`ENTROPY_RULE` (:func:`decide_setting`); of the candidates that pass, quick adopts the
-one with the higher mean greedy success over the seeds (the larger weight, the paper's side,
-on a tie); with none passing it keeps 0.01."""
-
-
-def decide_entropy_low(episodes: pd.DataFrame) -> dict[str, Any]:
-    """:data:`ENTROPY_LOW_RULES` applied to validation episodes (columns ``entropy_coef``,
-    ``seed``, ``outcome``): each candidate's :func:`decide_setting` result, and the weight
-    quick adopts (``entropy_coef_for_quick``)."""
-    current = ENTROPY_LOW_RULES[0]["current"]
-    judged = {}
-    for rule in ENTROPY_LOW_RULES:
-        pair = episodes[episodes["entropy_coef"].isin([rule["candidate"], current])]
-        judged[str(rule["candidate"])] = decide_setting(pair, "entropy_coef", rule)
-    passing = [r["candidate"] for r in ENTROPY_LOW_RULES if judged[str(r["candidate"])]["adopt"]]
-    chosen = max(
-        passing,
-        key=lambda c: (judged[str(c)]["mean_success"][str(c)], c),
-        default=current,
-    )
-    return {
-        "candidates": judged,
-        "rule": "each candidate: adopt if gain >= 0.1 and higher on >= 2 of 3 seeds; of those "
-        "passing, the higher mean greedy success (the larger weight on a tie); none: keep "
-        f"{current}",
-        "adopt": bool(passing),
-        "entropy_coef_for_quick": chosen,
-    }
-
-
-def entropy_low_sentence(folder: Path = ENTROPY_LOW_VALIDATION) -> str:
-    """What the validation of the lower entropy weights decided, from its ``result.json``
-    ("" where it is absent)."""
-    path = folder / "result.json"
-    if not path.is_file():
-        return ""
-    d = json.loads(path.read_text())
-    current = str(ENTROPY_LOW_RULES[0]["current"])
-    first = next(iter(d["candidates"].values()))
-    parts = []
-    for c, r in d["candidates"].items():
-        ci = r["difference_ci"]
-        parts.append(
-            f"zeta = {c} {r['mean_success'][c]:.3f}, a difference of {ci['value']:+.3f} "
-            f"[{ci['low']:+.3f}, {ci['high']:+.3f}], higher on {r['seeds_higher']} of "
-            f"{len(r['success_per_seed'][c])} seeds ({'passes' if r['adopt'] else 'fails'})"
-        )
-    chosen = d["entropy_coef_for_quick"]
-    verdict = (
-        f"so quick adopts zeta = {chosen:g}"
-        if d["adopt"]
-        else f"so quick keeps the paper's {current}"
-    )
-    return (
-        "The entropy weight again, with the orientation read as sine and cosine, by rules "
-        f"written before the runs ({d['rule']}): greedy success on validation terrains (100 m² "
-        f"at 90 and 80 %) {first['mean_success'][current]:.3f} with the paper's {current} "
-        f"against {'; '.join(parts)} (95 % CIs, two-level bootstrap: "
-        f"{first['difference_ci']['n']}), {verdict}."
-    )
 
 
 def decide_setting(episodes: pd.DataFrame, column: str, rule: dict[str, Any]) -> dict[str, Any]:

@@ -13,7 +13,8 @@ differences are reported beside the decision, not used by it. The 0.01 agents ar
 orientation validation's "sincos+skip" agents (../orientation: quick's configuration since
 that validation, trained on the same seeds and judged on the same 40 terrains per agent), as
 the GAE validation used them; they are not trained again. The rules are
-roughnav.papers.a3c_rough_terrain.analysis.ENTROPY_LOW_RULES, applied by decide_entropy_low.
+roughnav.papers.a3c_rough_terrain.validation.ENTROPY_LOW_RULES (analysis.ENTROPY_LOW_RULES when
+these runs were made; moved after them, unchanged), applied by decide_entropy_low.
 
 Run from the repository root (about 12 minutes on the 2-core machine):
     .venv/bin/python results/a3c_rough_terrain/validation/entropy_low/validate.py
@@ -28,14 +29,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from roughnav.papers.a3c_rough_terrain.analysis import (
-    ENTROPY_LOW_RULES,
-    ORIENTATION_RULE,
-    ORIENTATION_VALIDATION,
-    decide_entropy_low,
-)
+from roughnav.papers.a3c_rough_terrain.analysis import ORIENTATION_RULE, ORIENTATION_VALIDATION
 from roughnav.papers.a3c_rough_terrain.config import A3cRoughTerrainConfig
-from roughnav.papers.a3c_rough_terrain.validation import SEEDS, train_and_judge
+from roughnav.papers.a3c_rough_terrain.validation import (
+    ENTROPY_LOW_RULES,
+    SEEDS,
+    decide_entropy_low,
+    train_and_judge,
+)
 
 HERE = Path(__file__).resolve().parent
 COLUMN = "entropy_coef"
